@@ -1,0 +1,25 @@
+# Every Debian dependency the core needs, found once here so that later areas only
+# link targets. Install them with `make deps` (apt-get).
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(FFTW3 REQUIRED)
+
+# Debian's PCLConfig pulls VTK (and through it Qt and MPI) into the link interface of
+# pcl_io and friends, and configuring then fails on a machine without every VTK module.
+# Disabling the VTK lookup gives VTK-free pcl_* targets (facts.md section 8).
+set(CMAKE_DISABLE_FIND_PACKAGE_VTK TRUE)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io kdtree search sample_consensus
+             filters features segmentation)
+
+find_package(octomap 1.9 REQUIRED)
+# OctoMap exports plain targets `octomap` and `octomath` with no include directory set on
+# them in some Debian builds; wrap them in one interface target.
+if(NOT TARGET pretouch_octomap)
+  add_library(pretouch_octomap INTERFACE)
+  target_include_directories(pretouch_octomap SYSTEM INTERFACE ${OCTOMAP_INCLUDE_DIRS})
+  target_link_libraries(pretouch_octomap INTERFACE ${OCTOMAP_LIBRARIES})
+endif()
+
+if(PRETOUCH_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()

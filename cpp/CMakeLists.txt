@@ -1,0 +1,27 @@
+# The C++ core: one static library, knows nothing of Python. Each area lists its own
+# sources; a new area adds one block here and one header folder under include/pretouch.
+add_library(pretouch_core STATIC
+  # acoustics: closed-open pipe physics (thesis 3.2)
+  src/acoustics/pipe.cpp
+  # dsp: Welch PSD, spectral subtraction, smoothing, peak refinement, streaming (3.3.5)
+  src/dsp/window.cpp
+  src/dsp/welch.cpp
+  src/dsp/spectrum.cpp
+  src/dsp/peak.cpp
+  src/dsp/metrics.cpp
+  src/dsp/seashell_estimator.cpp
+  # mapping: OctoMap occupancy (chapter 5)
+  src/mapping/occupancy_map.cpp
+  # perception: PCL clouds and files (chapters 4-5)
+  src/perception/cloud_io.cpp
+)
+add_library(pretouch::core ALIAS pretouch_core)
+target_include_directories(pretouch_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(pretouch_core
+  PUBLIC Eigen3::Eigen
+  PRIVATE FFTW3::fftw3 pcl_common pcl_io pretouch_octomap)
+# PCL 1.13 is compiled as C++14. In C++17 Eigen switches to over-aligned operator new,
+# so objects allocated in our code and freed in PCL's (or the reverse) would use
+# mismatched allocators. Keep Eigen's C++14 behaviour in every TU that sees Eigen.
+target_compile_definitions(pretouch_core PUBLIC EIGEN_HAS_CXX17_OVERALIGN=0)
+pretouch_set_warnings(pretouch_core)

@@ -1,0 +1,117 @@
+#pragma once
+/// \file seashell_estimator.hpp
+/// The seashell sensor's reading pipeline (thesis 3.3.5, Fig. 3.7): every N samples of
+/// the sensing and reference channels, Welch PSD of each -> spectral subtraction ->
+/// moving average -> band-limited peak -> sub-bin refinement -> one reading
+/// (time, resonance frequency, SNR).
+///
+/// Two thesis ambiguities decided here (see docs/decisions.md):
+/// - "70 % overlap, N_overlap = 0.7 x N": with N = 2048 samples per reading and
+///   1024-sample segments that overlap would exceed the segment; the overlap is 0.7 of the
+///   *segment* (716 samples, as the deployed code), giving 4 segments per reading.
+/// - eq. (3.19) f = k Fs / N: the bin spacing of an NFFT-point spectrum is Fs / NFFT, so
+///   f = (k + delta) Fs / NFFT.
+///
+/// Thread safety: an estimator owns its buffers and FFTW plans; use one per thread.
+/// Construction plans FFTs under the library's planner mutex; processing allocates
+/// nothing (the caller's output vector may grow).
+
+#include <cstddef>
+#include <vector>
+
+#include "pretouch/dsp/peak.hpp"
+#include "pretouch/dsp/spectrum.hpp"
+#include "pretouch/dsp/welch.hpp"
+#include "pretouch/dsp/window.hpp"
+
+namespace pretouch::dsp {
+
+struct SeashellConfig {
+  double sample_rate = 44100.0;           ///< Fs per channel [Hz] (thesis 3.3.3)
+  std::size_t samples_per_reading = 2048; ///< N samples per channel per reading (3.3.5)
+  std::size_t nperseg = 1024;             ///< Welch segment [samples] (the thesis's NFFT)
+  std::size_t noverlap = 716;             ///< int(0.7 * nperseg) [samples]
+  std::size_t nfft = 1024;                ///< FFT length [samples], >= nperseg
+  WindowType window = WindowType::Hann;
+  Detrend detrend = Detrend::Constant;
+  SubtractionMode subtraction = SubtractionMode::Decibel;
+  std::size_t smoothing_width = 51;       ///< moving average [bins], odd; 1 = none
+  double band_low = 6000.0;               ///< peak search band lower edge [Hz]
+  double band_high = 12000.0;             ///< peak search band upper edge [Hz], <= Fs/2
+  PeakEstimator estimator = PeakEstimator::LogParabolic;
+  double jacobsen_k = kJacobsenHann;      ///< K of eq. (3.20)
+};
+
+/// Throws std::invalid_argument naming the first bad field.
+void validate(const SeashellConfig& config);
+
+struct SeashellReading {
+  double time = 0.0;        ///< time of the block's end, start_time + samples / Fs [s]
+  double frequency = 0.0;   ///< refined resonance frequency [Hz]
+  double snr = 0.0;         ///< eq. (3.15) on the smoothed subtracted spectrum [dB]
+  double peak_value = 0.0;  ///< smoothed subtracted spectrum at the peak [dB, or power]
+  double peak_bin = 0.0;    ///< refined peak position [bins]
+};
+
+/// The four spectra of Fig. 3.7 for the latest reading, one value per frequency bin.
+struct SeashellSpectra {
+  std::vector<double> reference;   ///< (a) Welch PSD of the reference channel [unit^2/Hz]
+  std::vector<double> sensing;     ///< (b) Welch PSD of the sensing channel [unit^2/Hz]
+  std::vector<double> subtracted;  ///< (c) after spectral subtraction [dB or unit^2/Hz]
+  std::vector<double> smoothed;    ///< (d) after the moving average
+};
+
+class SeashellEstimator {
+ public:
+  explicit SeashellEstimator(const SeashellConfig& config, double start_time = 0.0);
+
+  const SeashellConfig& config() const { return config_; }
+  /// Bin frequencies of the spectra [Hz].
+  const std::vector<double>& frequencies() const { return frequencies_; }
+  std::size_t n_frequencies() const { return frequencies_.size(); }
+  /// Samples per channel held, waiting for the next reading (< samples_per_reading).
+  std::size_t pending() const { return fill_; }
+  /// Samples per channel consumed since construction or reset().
+  std::size_t samples_seen() const { return samples_seen_; }
+  /// Spectra of the most recent reading (empty vectors before the first one).
+  const SeashellSpectra& last_spectra() const { return spectra_; }
+
+  /// Discards pending samples and restarts the clock at start_time [s].
+  void reset(double start_time = 0.0);
+
+  /// Feeds n samples of each channel (any n, including 0); appends one reading to `out`
+  /// for every completed block of samples_per_reading. Non-finite samples throw
+  /// std::invalid_argument naming the channel, before any state changes.
+  void push(const double* sensing, const double* reference, std::size_t n,
+            std::vector<SeashellReading>& out);
+
+  /// Feeds an interleaved buffer of n_frames frames x n_channels samples (as the PR2's
+  /// EtherCAT buffer, or a multi-channel WAV), taking the sensing and reference channels
+  /// by index.
+  void push_interleaved(const double* frames, std::size_t n_frames, std::size_t n_channels,
+                        std::size_t sensing_channel, std::size_t reference_channel,
+                        std::vector<SeashellReading>& out);
+
+  /// Processes exactly samples_per_reading samples of each channel as one reading stamped
+  /// `time`, independent of the streaming state.
+  SeashellReading process_block(const double* sensing, const double* reference, double time);
+
+ private:
+  SeashellReading run_pipeline(const double* sensing, const double* reference, double time);
+
+  SeashellConfig config_;
+  WelchEstimator welch_;
+  std::vector<double> frequencies_;
+  std::size_t band_first_ = 0, band_last_ = 0;
+  SeashellSpectra spectra_;
+  std::vector<double> snr_scratch_;
+  std::vector<double> sensing_block_, reference_block_;
+  std::size_t fill_ = 0;
+  std::size_t samples_seen_ = 0;
+  double start_time_ = 0.0;
+};
+
+/// True when every x[i] is finite (no NaN, no inf); a fast vectorizable scan.
+bool all_finite(const double* x, std::size_t n);
+
+}  // namespace pretouch::dsp

@@ -1,0 +1,181 @@
+#include "pretouch/dsp/seashell_estimator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "pretouch/common/check.hpp"
+#include "pretouch/dsp/metrics.hpp"
+
+namespace pretouch::dsp {
+namespace {
+
+WelchConfig welch_config(const SeashellConfig& c) {
+  validate(c);
+  WelchConfig w;
+  w.fs = c.sample_rate;
+  w.window = make_window(c.window, c.nperseg, true);
+  w.noverlap = c.noverlap;
+  w.nfft = c.nfft;
+  w.detrend = c.detrend;
+  w.onesided = true;
+  w.scaling = Scaling::Density;
+  w.average = Average::Mean;
+  return w;
+}
+
+}  // namespace
+
+bool all_finite(const double* x, std::size_t n) {
+  // x * 0 is 0 for finite x and NaN for inf or NaN; four independent sums let the
+  // compiler pipeline the loop without reassociating a single sum.
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    s0 += x[i] * 0.0;
+    s1 += x[i + 1] * 0.0;
+    s2 += x[i + 2] * 0.0;
+    s3 += x[i + 3] * 0.0;
+  }
+  for (; i < n; ++i) s0 += x[i] * 0.0;
+  return (s0 + s1 + s2 + s3) == 0.0;
+}
+
+void validate(const SeashellConfig& c) {
+  require_positive("sample_rate", c.sample_rate);
+  if (c.nperseg == 0) fail_argument("nperseg", ">= 1", c.nperseg);
+  if (c.nfft < c.nperseg) fail_argument("nfft", ">= nperseg", c.nfft);
+  if (c.noverlap >= c.nperseg) fail_argument("noverlap", "less than nperseg", c.noverlap);
+  if (c.samples_per_reading < c.nperseg) {
+    std::ostringstream rule;
+    rule << ">= nperseg (" << c.nperseg << "): a reading needs at least one segment";
+    fail_argument("samples_per_reading", rule.str().c_str(), c.samples_per_reading);
+  }
+  if (c.smoothing_width == 0 || c.smoothing_width % 2 == 0)
+    fail_argument("smoothing_width", "an odd number >= 1", c.smoothing_width);
+  require_non_negative("band_low", c.band_low);
+  require_positive("band_high", c.band_high);
+  if (!(c.band_high > c.band_low)) fail_argument("band_high", "> band_low", c.band_high);
+  const double nyquist = 0.5 * c.sample_rate;
+  if (c.band_high > nyquist) {
+    std::ostringstream rule;
+    rule << "<= the Nyquist frequency " << nyquist << " Hz";
+    fail_argument("band_high", rule.str().c_str(), c.band_high);
+  }
+  const double df = c.sample_rate / static_cast<double>(c.nfft);
+  if (std::floor(c.band_high / df) < std::ceil(c.band_low / df))
+    fail_argument("band_low", "a band wide enough to hold one frequency bin", c.band_low);
+  require_positive("jacobsen_k", c.jacobsen_k);
+}
+
+SeashellEstimator::SeashellEstimator(const SeashellConfig& config, double start_time)
+    : config_(config), welch_(welch_config(config)), start_time_(start_time) {
+  require_finite("start_time", start_time);
+  frequencies_ = welch_.frequencies();
+  const double df = config_.sample_rate / static_cast<double>(config_.nfft);
+  band_first_ = static_cast<std::size_t>(std::ceil(config_.band_low / df - 1e-9));
+  band_last_ = std::min(frequencies_.size() - 1,
+                        static_cast<std::size_t>(std::floor(config_.band_high / df + 1e-9)));
+  const std::size_t bins = frequencies_.size();
+  spectra_.reference.assign(bins, 0.0);
+  spectra_.sensing.assign(bins, 0.0);
+  spectra_.subtracted.assign(bins, 0.0);
+  spectra_.smoothed.assign(bins, 0.0);
+  snr_scratch_.assign(bins, 0.0);
+  sensing_block_.assign(config_.samples_per_reading, 0.0);
+  reference_block_.assign(config_.samples_per_reading, 0.0);
+}
+
+void SeashellEstimator::reset(double start_time) {
+  require_finite("start_time", start_time);
+  fill_ = 0;
+  samples_seen_ = 0;
+  start_time_ = start_time;
+}
+
+SeashellReading SeashellEstimator::run_pipeline(const double* sensing, const double* reference,
+                                                double time) {
+  const std::size_t n = config_.samples_per_reading, bins = frequencies_.size();
+  welch_.estimate(reference, n, spectra_.reference.data());
+  welch_.estimate(sensing, n, spectra_.sensing.data());
+  subtract_spectra(spectra_.sensing.data(), spectra_.reference.data(), bins,
+                   config_.subtraction, spectra_.subtracted.data());
+  moving_average(spectra_.subtracted.data(), bins, config_.smoothing_width,
+                 spectra_.smoothed.data());
+  const bool decibel = config_.subtraction == SubtractionMode::Decibel;
+  const SpectrumScale scale = decibel ? SpectrumScale::Decibel : SpectrumScale::Power;
+  const Peak peak = find_peak(spectra_.smoothed.data(), bins, band_first_, band_last_, scale,
+                              config_.estimator, config_.jacobsen_k);
+  SeashellReading reading;
+  reading.time = time;
+  reading.peak_bin = peak.position();
+  reading.frequency = reading.peak_bin * config_.sample_rate / static_cast<double>(config_.nfft);
+  reading.peak_value = peak.value;
+  if (decibel) {
+    reading.snr = spectrum_snr(spectra_.smoothed.data(), bins);
+  } else {
+    for (std::size_t k = 0; k < bins; ++k)
+      snr_scratch_[k] = 10.0 * std::log10(std::max(spectra_.smoothed[k], kPowerFloor));
+    reading.snr = spectrum_snr(snr_scratch_.data(), bins);
+  }
+  return reading;
+}
+
+SeashellReading SeashellEstimator::process_block(const double* sensing, const double* reference,
+                                                 double time) {
+  const std::size_t n = config_.samples_per_reading;
+  if (!all_finite(sensing, n)) fail_argument("sensing", "finite (no NaN or inf)", "a non-finite sample");
+  if (!all_finite(reference, n))
+    fail_argument("reference", "finite (no NaN or inf)", "a non-finite sample");
+  require_finite("time", time);
+  return run_pipeline(sensing, reference, time);
+}
+
+void SeashellEstimator::push(const double* sensing, const double* reference, std::size_t n,
+                             std::vector<SeashellReading>& out) {
+  if (!all_finite(sensing, n)) fail_argument("sensing", "finite (no NaN or inf)", "a non-finite sample");
+  if (!all_finite(reference, n))
+    fail_argument("reference", "finite (no NaN or inf)", "a non-finite sample");
+  const std::size_t block = config_.samples_per_reading;
+  std::size_t i = 0;
+  while (i < n) {
+    const std::size_t take = std::min(block - fill_, n - i);
+    std::copy(sensing + i, sensing + i + take, sensing_block_.begin() + fill_);
+    std::copy(reference + i, reference + i + take, reference_block_.begin() + fill_);
+    fill_ += take;
+    samples_seen_ += take;
+    i += take;
+    if (fill_ == block) {
+      const double t = start_time_ + static_cast<double>(samples_seen_) / config_.sample_rate;
+      out.push_back(run_pipeline(sensing_block_.data(), reference_block_.data(), t));
+      fill_ = 0;
+    }
+  }
+}
+
+void SeashellEstimator::push_interleaved(const double* frames, std::size_t n_frames,
+                                         std::size_t n_channels, std::size_t sensing_channel,
+                                         std::size_t reference_channel,
+                                         std::vector<SeashellReading>& out) {
+  if (n_channels == 0) fail_argument("n_channels", ">= 1", n_channels);
+  if (sensing_channel >= n_channels)
+    fail_argument("sensing_channel", "< n_channels", sensing_channel);
+  if (reference_channel >= n_channels)
+    fail_argument("reference_channel", "< n_channels", reference_channel);
+  if (!all_finite(frames, n_frames * n_channels))
+    fail_argument("frames", "finite (no NaN or inf)", "a non-finite sample");
+  const std::size_t block = config_.samples_per_reading;
+  for (std::size_t f = 0; f < n_frames; ++f) {
+    sensing_block_[fill_] = frames[f * n_channels + sensing_channel];
+    reference_block_[fill_] = frames[f * n_channels + reference_channel];
+    ++fill_;
+    ++samples_seen_;
+    if (fill_ == block) {
+      const double t = start_time_ + static_cast<double>(samples_seen_) / config_.sample_rate;
+      out.push_back(run_pipeline(sensing_block_.data(), reference_block_.data(), t));
+      fill_ = 0;
+    }
+  }
+}
+
+}  // namespace pretouch::dsp

@@ -1,0 +1,20 @@
+# C++ units (GoogleTest), one executable per core area, each test registered with ctest.
+include(GoogleTest)
+
+function(pretouch_add_gtest name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE pretouch::core GTest::gtest GTest::gtest_main)
+  pretouch_set_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "PRETOUCH_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}")
+endfunction()
+
+pretouch_add_gtest(test_acoustics cpp/test_acoustics.cpp)
+pretouch_add_gtest(test_dsp cpp/test_welch.cpp cpp/test_spectrum.cpp cpp/test_peak.cpp
+                   cpp/test_seashell_estimator.cpp)
+pretouch_add_gtest(test_mapping cpp/test_occupancy_map.cpp)
+pretouch_add_gtest(test_perception cpp/test_cloud_io.cpp)
+# The octomap/PCL headers are needed by tests that check the files with the libraries
+# themselves.
+target_link_libraries(test_mapping PRIVATE pretouch_octomap)
+target_link_libraries(test_perception PRIVATE pcl_common pcl_io)
