@@ -1,7 +1,10 @@
 // Bindings of pretouch/acoustics: the pipe geometry and vectorized f0(h), h(f0).
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/complex.h>
 #include <pybind11/stl.h>
+
+#include <complex>
 
 #include "arrays.hpp"
 #include "pretouch/acoustics/pipe.hpp"
@@ -94,6 +97,20 @@ void pybind_acoustics(py::module_& m) {
                          [&](double f) { return distance_from_frequency(g, f, d); });
       },
       py::arg("geometry"), py::arg("frequency"), py::arg("obstacle_radius"));
+  m.def(
+      "transfer_function",
+      [](const PipeGeometry& g, const py::handle& frequency, double h, double d, double extra) {
+        validate(g);
+        DoubleArray f = as_double_array(frequency, "frequency");
+        py::array_t<std::complex<double>> out(std::vector<py::ssize_t>(f.shape(), f.shape() + f.ndim()));
+        for (py::ssize_t i = 0; i < f.size(); ++i) {
+          const auto [re, im] = transfer_function(g, f.data()[i], h, d, extra);
+          out.mutable_data()[i] = {re, im};
+        }
+        return out;
+      },
+      py::arg("geometry"), py::arg("frequency"), py::arg("distance"), py::arg("obstacle_radius"),
+      py::arg("extra_attenuation"));
   m.def("check_design", &check_design, py::arg("geometry"), py::arg("distance"),
         py::arg("obstacle_radius"));
 }

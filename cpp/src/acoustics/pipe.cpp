@@ -84,6 +84,30 @@ double distance_from_frequency(const PipeGeometry& g, double f, double d) {
   return std::exp(0.5 * (lo + hi));
 }
 
+double wall_attenuation(const PipeGeometry& g, double f) {
+  validate(g);
+  require_non_negative("frequency", f);
+  return 2.95e-5 * std::sqrt(f) / g.radius;
+}
+
+double radiation_attenuation(const PipeGeometry& g, double f, double h, double d) {
+  require_non_negative("frequency", f);
+  const double ka = wavenumber(g, f) * g.radius;
+  return ka * ka / (4.0 * effective_length(g, h, d));
+}
+
+std::pair<double, double> transfer_function(const PipeGeometry& g, double f, double h, double d,
+                                            double extra) {
+  require_non_negative("extra_attenuation", extra);
+  const double l_eff = effective_length(g, h, d);
+  const double alpha = wall_attenuation(g, f) + radiation_attenuation(g, f, h, d) + extra;
+  // cos(x - j y) = cos x cosh y + j sin x sinh y, with x = k L_eff, y = alpha L_eff.
+  const double x = wavenumber(g, f) * l_eff, y = alpha * l_eff;
+  const double re = std::cos(x) * std::cosh(y), im = std::sin(x) * std::sinh(y);
+  const double norm = re * re + im * im;  // > 0: sinh(y) > 0 whenever cos(x) = 0
+  return {re / norm, -im / norm};
+}
+
 DesignCheck check_design(const PipeGeometry& g, double h, double d) {
   DesignCheck check;
   check.frequency = resonance_frequency(g, h, d);

@@ -7,6 +7,7 @@
 
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace pretouch::acoustics {
@@ -41,7 +42,10 @@ enum class Termination {
 struct PipeGeometry {
   double length = 5.0e-3;           ///< physical pipe length L [m]
   double radius = 2.5e-3;           ///< inner radius a [m]
-  double wall_thickness = 0.5e-3;   ///< wall thickness w [m] (eq. 3.6)
+  /// Wall thickness w [m] of eq. (3.6). The thesis does not state it; 1.5 mm (with the
+  /// unflanged end correction of its design equations and a large flat object)
+  /// reproduces its Fig. 3.2 figures within 4 % (docs/acoustics.md).
+  double wall_thickness = 1.5e-3;
   Termination termination = Termination::Unflanged;
   double flange_radius = 0.0;       ///< outer flange radius b [m], FiniteFlange only (b >= a)
   double speed_of_sound = kSpeedOfSound20C;  ///< c [m/s]
@@ -77,6 +81,29 @@ double resonance_frequency(const PipeGeometry& geometry, double distance,
 /// Solved by bisection on log h to a relative tolerance of 1e-12.
 double distance_from_frequency(const PipeGeometry& geometry, double frequency,
                                double obstacle_radius = std::numeric_limits<double>::infinity());
+
+/// Wall (viscothermal boundary-layer) attenuation of a plane wave in a tube [Np/m]:
+/// alpha = 2.95e-5 sqrt(f) / a for air at 20 C (Kinsler et al., Fundamentals of
+/// Acoustics, 4th ed., eq. 9.5.8 form).
+double wall_attenuation(const PipeGeometry& geometry, double frequency);
+
+/// Radiation loss of the open end spread over the effective length [Np/m]: an
+/// unflanged opening reflects |R| = exp(-(ka)^2 / 2) (Levine and Schwinger 1948), and a
+/// round trip of 2 L_eff at alpha gives exp(-2 alpha L_eff), so alpha = (ka)^2 / (4 L_eff).
+double radiation_attenuation(const PipeGeometry& geometry, double frequency, double distance,
+                             double obstacle_radius = std::numeric_limits<double>::infinity());
+
+/// Pressure at the closed end (the microphone) over the pressure at the opening,
+/// H(f) = 1 / cos(k L_eff) with k = 2 pi f / c - j alpha, alpha = wall + radiation +
+/// extra_attenuation [Np/m] (extra: absorbing objects, porous materials). |H| peaks
+/// near f0 with height about 1 / (alpha L_eff).
+/// \param frequency [Hz], >= 0.
+/// \param distance object gap h [m] (+inf for free space).
+/// \param extra_attenuation additional loss [Np/m], >= 0.
+/// \return real and imaginary parts of H.
+std::pair<double, double> transfer_function(const PipeGeometry& geometry, double frequency,
+                                            double distance, double obstacle_radius,
+                                            double extra_attenuation);
 
 /// Regime checks a designer wants to see for one operating point.
 struct DesignCheck {

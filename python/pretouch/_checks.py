@@ -1,0 +1,57 @@
+"""Small argument checks shared by the Python layer.
+
+Each raises :class:`ValueError` whose message names the parameter and says what was
+expected and what came, as the C++ core does.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+import numpy as np
+
+
+def positive_float(name: str, value) -> float:
+    """Return ``value`` as a finite float > 0, or raise ValueError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    value = float(value)
+    if not (math.isfinite(value) and value > 0.0):
+        raise ValueError(f"{name} must be finite and > 0, got {value!r}")
+    return value
+
+
+def non_negative_float(name: str, value) -> float:
+    """Return ``value`` as a finite float >= 0, or raise ValueError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    value = float(value)
+    if not (math.isfinite(value) and value >= 0.0):
+        raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
+    return value
+
+
+def positive_int(name: str, value, minimum: int = 1) -> int:
+    """Return ``value`` as an int >= ``minimum``, or raise ValueError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"{name} must be an integer, got {value!r}")
+    if value < minimum:
+        raise ValueError(f"{name} must be >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def real_array(name: str, value, ndim: int | None = None, allow_empty: bool = False,
+               finite: bool = True) -> np.ndarray:
+    """Return ``value`` as a C-contiguous float64 array after checking dtype and shape."""
+    array = np.asarray(value)
+    if array.dtype.kind not in "fiub":
+        raise ValueError(f"{name} must have a real numeric dtype, got dtype {array.dtype}")
+    array = np.ascontiguousarray(array, dtype=np.float64)
+    if ndim is not None and array.ndim != ndim:
+        raise ValueError(f"{name} must be {ndim}-D, got shape {array.shape}")
+    if not allow_empty and array.size == 0:
+        raise ValueError(f"{name} must not be empty")
+    if finite and not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} must be finite (no NaN or inf)")
+    return array
