@@ -14,6 +14,9 @@ add_library(pretouch_core STATIC
   src/mapping/occupancy_map.cpp
   # perception: PCL clouds and files (chapters 4-5)
   src/perception/cloud_io.cpp
+  # sim: the seashell signal chain (noise, cavity, microphone, amplifier, ADC)
+  src/sim/noise.cpp
+  src/sim/chain.cpp
 )
 add_library(pretouch::core ALIAS pretouch_core)
 target_include_directories(pretouch_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,0 +1,139 @@
+#pragma once
+/// \file chain.hpp
+/// The seashell sensor's signal chain, sound pressure in, ADC counts out (thesis 3.3.3,
+/// Fig. 3.5): the ambient pressure at the fingertip is filtered by the cavity (sensing
+/// channel only; the reference microphone has no pipe), picked up by an electret
+/// microphone with self-noise, amplified by a MAX9814-like amplifier (fixed gain, noise,
+/// automatic gain control, output swing) and sampled by an 8-bit ADC.
+///
+/// The cavity's response at the object distance h comes from the acoustics model
+/// (pretouch/acoustics/pipe.hpp): H(f) = 1 / cos(k L_eff), k = 2 pi f / c - j alpha, with
+/// the object's material reducing the obstacle's end correction (a partly transparent,
+/// porous surface restricts the gap less) and adding loss (absorption). h may change
+/// every sample; the response is updated every `block` samples from h at the block's
+/// centre (probing motions move far less than a micrometre per block).
+///
+/// Every constant's value and reason is in docs/simulator.md. All quantities SI: pressure
+/// [Pa], voltage [V], lengths [m], times [s], frequencies [Hz].
+///
+/// Thread safety: a SignalChain owns its state; use one per thread.
+
+#include <complex>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "pretouch/acoustics/pipe.hpp"
+#include "pretouch/sim/noise.hpp"
+
+namespace pretouch::sim {
+
+/// Acoustic properties of the object's surface facing the opening.
+struct Material {
+  /// Normal-incidence pressure reflection magnitude |R| in (0, 1]; 1 = rigid (glass,
+  /// metal). A porous surface with energy absorption coefficient alpha_abs has
+  /// |R| = sqrt(1 - alpha_abs).
+  double reflection = 1.0;
+  /// Additional loss in the pipe [Np/m], >= 0, on top of what `reflection` implies.
+  double extra_attenuation = 0.0;
+};
+
+/// The sensor: calibrated cavity geometry, microphone, amplifier, ADC.
+struct ChainConfig {
+  double sample_rate = 44100.0;  ///< ADC rate per channel [Hz] (thesis 3.3.3)
+  /// Acoustic cavity: the 5 mm brass pipe plus the 1.0 mm recess of the microphone's
+  /// diaphragm behind its front face (the 3 mm capsule), opening in the fingertip's face
+  /// (a finite flange of radius 5 mm, whose 2.5 mm annulus is the "wall" w of eq. 3.6).
+  acoustics::PipeGeometry pipe = default_pipe();
+  /// Radius d of the object facing the opening [m] (eq. 3.6); +inf = large flat object.
+  double obstacle_radius = 15.0e-3;
+  Material material{};
+  double mic_sensitivity = 0.01778;     ///< WM-61A: -35 dB re 1 V/Pa [V/Pa]
+  double mic_noise_density = 1.0e-7;    ///< mic self-noise (EIN 32 dB(A) SPL) [V/sqrt(Hz)]
+  double amp_gain_db = 40.0;            ///< MAX9814 gain with the AGC idle [dB]
+  double amp_noise_density = 30.0e-9;   ///< MAX9814 input-referred noise [V/sqrt(Hz)]
+  double agc_threshold = 0.5;           ///< output peak where the AGC starts [V]
+  double agc_attack = 1.1e-3;           ///< attack time constant (2.4 ms/uF x 0.47 uF) [s]
+  double agc_release = 0.55;            ///< release time constant (attack x 500) [s]
+  double agc_max_reduction_db = 20.0;   ///< AGC range [dB]
+  double output_bias = 1.25;            ///< amplifier output DC level [V]
+  double output_swing = 1.0;            ///< peak swing around the bias before clipping [V]
+  int adc_bits = 8;                     ///< ADC resolution (ATmega168PA, left-adjusted) [bits]
+  double adc_reference = 5.0;           ///< ADC full scale (AVCC) [V]
+  std::size_t block = 256;              ///< samples per cavity-response update
+  std::size_t taps = 512;               ///< cavity impulse-response length [samples]
+
+  static acoustics::PipeGeometry default_pipe();
+};
+
+/// Throws std::invalid_argument naming the first bad field.
+void validate(const ChainConfig& config);
+
+/// Effective length of the cavity with the object at `distance` [m] (+inf: none) and
+/// the material's reduced obstacle correction: L + dL + |R| dL_obj(h) [m].
+double effective_length(const ChainConfig& config, double distance);
+
+/// Loss [Np/m] the material adds at `distance`: the termination's reflection falls by
+/// |R|^eta per round trip, eta = dL_obj / (dL + dL_obj) the object's share of the end
+/// correction, spread over 2 L_eff; plus material.extra_attenuation.
+double material_attenuation(const ChainConfig& config, double distance);
+
+/// Cavity pressure response at the microphone over the pressure outside, at each
+/// frequency [Hz], object at `distance` [m]. Equal to acoustics::transfer_function with
+/// the material's effective length and loss.
+std::vector<std::complex<double>> cavity_response(const ChainConfig& config,
+                                                  const std::vector<double>& frequencies,
+                                                  double distance);
+
+/// Streaming signal chain for both channels.
+class SignalChain {
+ public:
+  SignalChain(const ChainConfig& config, std::uint64_t seed);
+  ~SignalChain();
+  SignalChain(const SignalChain&) = delete;
+  SignalChain& operator=(const SignalChain&) = delete;
+
+  const ChainConfig& config() const { return config_; }
+
+  /// Processes n samples.
+  /// \param ambient_sensing pressure outside the sensing pipe's opening [Pa], n values.
+  /// \param ambient_reference pressure at the reference microphone [Pa], n values, or
+  ///        nullptr for the same field as the sensing side.
+  /// \param distance object distance [m], n values (or one when n_distance == 1); +inf
+  ///        for no object.
+  /// \param out_sensing, out_reference n ADC codes each, in [0, 2^bits - 1].
+  /// There is no latency: input is cut on a fixed grid of `block` samples (a chunk
+  /// boundary cuts a block in two), and the cavity response of each piece is set from the
+  /// mean distance over it. With a constant distance the output does not depend on how
+  /// the input is chunked.
+  void process(const double* ambient_sensing, const double* ambient_reference,
+               const double* distance, std::size_t n_distance, std::size_t n,
+               double* out_sensing, double* out_reference);
+
+  /// AGC gain of each channel now [dB] (0 when idle, down to -agc_max_reduction_db).
+  double agc_gain_db_sensing() const;
+  double agc_gain_db_reference() const;
+
+ private:
+  struct Channel {
+    Rng rng;
+    double envelope = 0.0;
+    explicit Channel(std::uint64_t seed) : rng(seed) {}
+  };
+  void update_cavity(double distance);
+  void amplify_and_sample(Channel& ch, const double* pressure, std::size_t n, double* out);
+
+  ChainConfig config_;
+  FftConvolver cavity_;
+  std::vector<double> frequencies_, response_;
+  double current_distance_ = std::numeric_limits<double>::quiet_NaN();
+  Channel sensing_, reference_;
+  std::size_t position_ = 0;  // samples processed, for the block grid
+  std::vector<double> pressure_scratch_;
+  double noise_sigma_ = 0.0, gain_ = 1.0, attack_k_ = 0.0, release_k_ = 0.0,
+         min_gain_ = 1.0, levels_ = 256.0;
+};
+
+}  // namespace pretouch::sim

@@ -1,0 +1,213 @@
+#include "pretouch/sim/chain.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "pretouch/common/check.hpp"
+
+namespace pretouch::sim {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+double check_distance(double h) {
+  if (std::isnan(h) || !(h > 0.0)) fail_argument("distance", "> 0 m (or +inf for no object)", h);
+  return h;
+}
+}  // namespace
+
+acoustics::PipeGeometry ChainConfig::default_pipe() {
+  acoustics::PipeGeometry g;
+  g.length = 6.0e-3;  // 5 mm brass pipe + 1.0 mm microphone front-cavity recess
+  g.radius = 2.5e-3;
+  g.wall_thickness = 2.5e-3;  // fingertip face annulus b - a facing the object
+  g.termination = acoustics::Termination::FiniteFlange;
+  g.flange_radius = 5.0e-3;
+  return g;
+}
+
+void validate(const ChainConfig& c) {
+  require_positive("sample_rate", c.sample_rate);
+  acoustics::validate(c.pipe);
+  if (std::isnan(c.obstacle_radius) || !(c.obstacle_radius > 0.0))
+    fail_argument("obstacle_radius", "> 0 m (or +inf)", c.obstacle_radius);
+  if (!(c.material.reflection > 0.0 && c.material.reflection <= 1.0))
+    fail_argument("reflection", "in (0, 1]", c.material.reflection);
+  require_non_negative("extra_attenuation", c.material.extra_attenuation);
+  require_positive("mic_sensitivity", c.mic_sensitivity);
+  require_non_negative("mic_noise_density", c.mic_noise_density);
+  require_finite("amp_gain_db", c.amp_gain_db);
+  require_non_negative("amp_noise_density", c.amp_noise_density);
+  require_positive("agc_threshold", c.agc_threshold);
+  require_positive("agc_attack", c.agc_attack);
+  require_positive("agc_release", c.agc_release);
+  require_non_negative("agc_max_reduction_db", c.agc_max_reduction_db);
+  require_positive("output_swing", c.output_swing);
+  require_positive("adc_reference", c.adc_reference);
+  if (!(c.output_bias - c.output_swing >= 0.0 && c.output_bias + c.output_swing <= c.adc_reference))
+    fail_argument("output_bias", "such that bias +- swing stays within [0, adc_reference] V",
+                  c.output_bias);
+  if (c.adc_bits < 1 || c.adc_bits > 24) fail_argument("adc_bits", "in [1, 24]", c.adc_bits);
+  if (c.block < 1) fail_argument("block", ">= 1 sample", c.block);
+  if (c.taps < 16) fail_argument("taps", ">= 16 samples", c.taps);
+}
+
+double effective_length(const ChainConfig& c, double h) {
+  check_distance(h);
+  const double dl = acoustics::radiation_end_correction(c.pipe);
+  const double dl_obj = acoustics::obstacle_end_correction(h, c.pipe.radius, c.pipe.wall_thickness,
+                                                           c.obstacle_radius);
+  return c.pipe.length + dl + c.material.reflection * dl_obj;
+}
+
+double material_attenuation(const ChainConfig& c, double h) {
+  check_distance(h);
+  const double dl = acoustics::radiation_end_correction(c.pipe);
+  const double dl_obj = acoustics::obstacle_end_correction(h, c.pipe.radius, c.pipe.wall_thickness,
+                                                           c.obstacle_radius);
+  const double eta = dl_obj / (dl + dl_obj);
+  return eta * -std::log(c.material.reflection) / (2.0 * effective_length(c, h)) +
+         c.material.extra_attenuation;
+}
+
+namespace {
+// The acoustics model's H = 1 / cos(k L_eff), k = 2 pi f / c - j alpha, with the
+// material's effective length and added loss; the same expression as
+// acoustics::transfer_function (test_sim checks the two agree for a rigid object), but
+// with L_eff computed once per distance rather than once per frequency.
+struct CavityModel {
+  double l_eff, alpha_extra, c, radius;
+  const acoustics::PipeGeometry* pipe;
+  CavityModel(const ChainConfig& cfg, double h)
+      : l_eff(effective_length(cfg, h)), alpha_extra(material_attenuation(cfg, h)),
+        c(cfg.pipe.speed_of_sound), radius(cfg.pipe.radius), pipe(&cfg.pipe) {}
+  std::complex<double> operator()(double f) const {
+    const double k = 2.0 * kPi * f / c;
+    const double ka = k * radius;
+    const double alpha = acoustics::wall_attenuation(*pipe, f) + ka * ka / (4.0 * l_eff) + alpha_extra;
+    const double x = k * l_eff, y = alpha * l_eff;
+    const double re = std::cos(x) * std::cosh(y), im = std::sin(x) * std::sinh(y);
+    const double norm = re * re + im * im;
+    return {re / norm, -im / norm};
+  }
+};
+}  // namespace
+
+std::vector<std::complex<double>> cavity_response(const ChainConfig& c,
+                                                  const std::vector<double>& frequencies,
+                                                  double h) {
+  validate(c);
+  const CavityModel model(c, h);
+  std::vector<std::complex<double>> out(frequencies.size());
+  for (std::size_t i = 0; i < frequencies.size(); ++i) {
+    require_non_negative("frequencies", frequencies[i]);
+    out[i] = model(frequencies[i]);
+  }
+  return out;
+}
+
+SignalChain::SignalChain(const ChainConfig& config, std::uint64_t seed)
+    : config_((validate(config), config)),
+      cavity_(config.block, config.taps),
+      sensing_(derive_seed(seed, 101)),
+      reference_(derive_seed(seed, 202)) {
+  const std::size_t nc = cavity_.fft_size() / 2 + 1;
+  frequencies_.resize(nc);
+  for (std::size_t k = 0; k < nc; ++k)
+    frequencies_[k] = static_cast<double>(k) * config_.sample_rate / static_cast<double>(cavity_.fft_size());
+  response_.resize(2 * nc);
+  pressure_scratch_.resize(config_.block);
+  // White noise of one-sided density D [V/sqrt(Hz)] sampled at fs has variance D^2 fs / 2.
+  noise_sigma_ = std::hypot(config_.mic_noise_density, config_.amp_noise_density) *
+                 std::sqrt(config_.sample_rate / 2.0);
+  gain_ = std::pow(10.0, config_.amp_gain_db / 20.0);
+  // One-pole envelope: attack follows rising peaks with time constant agc_attack, decay
+  // falls with agc_release (the MAX9814's CT capacitor charge/discharge).
+  attack_k_ = 1.0 - std::exp(-1.0 / (config_.agc_attack * config_.sample_rate));
+  release_k_ = std::exp(-1.0 / (config_.agc_release * config_.sample_rate));
+  min_gain_ = std::pow(10.0, -config_.agc_max_reduction_db / 20.0);
+  levels_ = std::ldexp(1.0, config_.adc_bits);
+}
+
+SignalChain::~SignalChain() = default;
+
+void SignalChain::update_cavity(double h) {
+  // A change below 1 nm moves f0 by far less than 0.01 Hz: keep the FIR.
+  if (h == current_distance_ || (std::isfinite(h) && std::isfinite(current_distance_) &&
+                                 std::abs(h - current_distance_) < 1e-9))
+    return;
+  const CavityModel model(config_, h);
+  const std::size_t nc = frequencies_.size();
+  for (std::size_t k = 0; k < nc; ++k) {
+    const std::complex<double> v = model(frequencies_[k]);
+    response_[2 * k] = v.real();
+    response_[2 * k + 1] = v.imag();
+  }
+  // The Nyquist bin of a real signal's spectrum is real.
+  response_[2 * nc - 1] = 0.0;
+  cavity_.set_response(response_.data());
+  current_distance_ = h;
+}
+
+void SignalChain::amplify_and_sample(Channel& ch, const double* p, std::size_t n, double* out) {
+  const double th = config_.agc_threshold, lo = -config_.output_swing, hi = config_.output_swing;
+  const double to_codes = levels_ / config_.adc_reference, top = levels_ - 1.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    // Electret: pressure -> volts plus self-noise; amplifier: its input noise, gain.
+    // The two are independent white noises: one draw of their combined sigma.
+    const double v = config_.mic_sensitivity * p[i] + noise_sigma_ * ch.rng.normal();
+    const double x = gain_ * v;
+    const double a = std::abs(x);
+    ch.envelope = a > ch.envelope ? ch.envelope + attack_k_ * (a - ch.envelope) : ch.envelope * release_k_;
+    const double g = ch.envelope > th ? std::max(th / ch.envelope, min_gain_) : 1.0;
+    const double y = std::min(hi, std::max(lo, x * g)) + config_.output_bias;
+    // ADC: truncating conversion of 0..Vref into 2^bits codes.
+    out[i] = std::min(top, std::max(0.0, std::floor(y * to_codes)));
+  }
+}
+
+void SignalChain::process(const double* ambient_s, const double* ambient_r, const double* distance,
+                          std::size_t n_distance, std::size_t n, double* out_s, double* out_r) {
+  if (n_distance != 1 && n_distance != n)
+    fail_argument("distance", "one value or one per sample", n_distance);
+  if (n_distance == 0) fail_argument("distance", "one value or one per sample", n_distance);
+  for (std::size_t i = 0; i < n_distance; ++i) check_distance(distance[i]);
+  if (!ambient_r) ambient_r = ambient_s;
+  std::size_t i = 0;
+  while (i < n) {
+    const std::size_t in_block = position_ % config_.block;
+    const std::size_t count = std::min(n - i, config_.block - in_block);
+    double h;
+    if (n_distance == 1) {
+      h = distance[0];
+    } else {
+      // Mean over the piece; any +inf (no object) in it makes it free space.
+      double sum = 0.0;
+      bool inf = false;
+      for (std::size_t j = i; j < i + count; ++j) {
+        if (std::isinf(distance[j])) inf = true;
+        sum += distance[j];
+      }
+      h = inf ? std::numeric_limits<double>::infinity() : sum / static_cast<double>(count);
+    }
+    update_cavity(h);
+    cavity_.process(ambient_s + i, pressure_scratch_.data(), count);
+    amplify_and_sample(sensing_, pressure_scratch_.data(), count, out_s + i);
+    amplify_and_sample(reference_, ambient_r + i, count, out_r + i);
+    i += count;
+    position_ += count;
+  }
+}
+
+double SignalChain::agc_gain_db_sensing() const {
+  const double g = sensing_.envelope > config_.agc_threshold
+                       ? std::max(config_.agc_threshold / sensing_.envelope, min_gain_) : 1.0;
+  return 20.0 * std::log10(g);
+}
+
+double SignalChain::agc_gain_db_reference() const {
+  const double g = reference_.envelope > config_.agc_threshold
+                       ? std::max(config_.agc_threshold / reference_.envelope, min_gain_) : 1.0;
+  return 20.0 * std::log10(g);
+}
+
+}  // namespace pretouch::sim
