@@ -1,0 +1,176 @@
+"""The simulated sensor: calibrated cavity, microphone, amplifier and ADC, and materials.
+
+Every default is a datasheet value or a calibration documented in docs/simulator.md.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+from .. import _checks
+from .._core import sim as _sim
+from ..acoustics import Pipe
+
+#: The thesis's cavity as it sits in the fingertip (docs/simulator.md, "Cavity"): the 5 mm
+#: brass pipe (a = 2.5 mm) plus a 1.0 mm recess of the microphone's diaphragm behind the
+#: capsule's front face, opening in the fingertip's face (a finite flange of radius
+#: 5 mm, whose 2.5 mm annulus is the wall w of eq. 3.6). It reads 10.7 kHz at 10 mm
+#: (the thesis: about 10.7 kHz, Fig. 3.11) and 10.9 kHz in free space.
+SENSOR_PIPE = Pipe(length=6.0e-3, radius=2.5e-3, wall_thickness=2.5e-3,
+                   termination="finite_flange", flange_radius=5.0e-3)
+#: The bare pipe of thesis 3.3.1 (unflanged, L = 5 mm): 13.1 kHz in free space.
+BARE_PIPE = Pipe(length=5.0e-3, radius=2.5e-3)
+
+
+@dataclass(frozen=True)
+class Material:
+    """The object's surface as the cavity sees it.
+
+    Parameters
+    ----------
+    name : str
+    absorption : float
+        Normal-incidence energy absorption coefficient at about 10 kHz, in [0, 1).
+        The pressure reflection is ``sqrt(1 - absorption)``; it both shortens the
+        obstacle's end correction (sound leaks into the pores instead of being confined in
+        the gap) and adds loss to the resonance.
+    extra_attenuation : float
+        Further loss in the pipe [Np/m], >= 0.
+    """
+
+    name: str = "rigid"
+    absorption: float = 0.0
+    extra_attenuation: float = 0.0
+
+    @property
+    def reflection(self) -> float:
+        """Pressure reflection magnitude ``sqrt(1 - absorption)``."""
+        a = _checks.non_negative_float("absorption", self.absorption)
+        if a >= 1.0:
+            raise ValueError(f"absorption must be in [0, 1), got {a}")
+        return math.sqrt(1.0 - a)
+
+
+#: Typical high-frequency (4-8 kHz band) absorption coefficients from standard tables
+#: (e.g. Everest, Master Handbook of Acoustics, table of absorption coefficients;
+#: thin porous layers on a rigid backing), not measurements of the thesis's samples.
+MATERIALS = {
+    "glass": Material("glass", 0.02),
+    "metal foil": Material("metal foil", 0.02),
+    "plastic": Material("plastic", 0.03),
+    "wood": Material("wood", 0.08),
+    "paper": Material("paper", 0.15),
+    "cloth": Material("cloth", 0.45),
+    "foam": Material("foam", 0.85),
+}
+
+
+@dataclass(frozen=True)
+class SensorModel:
+    """The seashell sensor's signal chain.
+
+    Parameters
+    ----------
+    pipe : Pipe
+        The cavity (default :data:`SENSOR_PIPE`).
+    obstacle_radius : float
+        Radius d of the object facing the opening [m] (eq. 3.6); ``inf``: a large plane.
+        Default 15 mm: a flat test object 3 cm across.
+    material : Material
+        The object's surface (rigid by default).
+    sample_rate : float
+        ADC rate per channel [Hz]: 44,100 (thesis) or 35,738 (PR2 path).
+    mic_sensitivity : float
+        Electret sensitivity [V/Pa] (WM-61A: -35 dB re 1 V/Pa).
+    mic_noise_density : float
+        Microphone self-noise [V/sqrt(Hz)] (WM-61A: S/N 62 dB, i.e. 32 dB(A) SPL
+        equivalent over 20 kHz).
+    amp_gain_db : float
+        MAX9814 gain with the AGC idle [dB] (the thesis's 40 dB).
+    amp_noise_density : float
+        Amplifier input-referred noise [V/sqrt(Hz)] (MAX9814: 30 nV/sqrt(Hz)).
+    agc_threshold, agc_attack, agc_release, agc_max_reduction_db : float
+        AGC output-peak threshold [V], attack and release time constants [s], range [dB].
+    output_bias, output_swing : float
+        Amplifier output DC level and peak swing [V] (MAX9814: 1.25 V, 2 Vpp).
+    adc_bits : int
+        ADC resolution (the ATmega168PA's left-adjusted 8 bits).
+    adc_reference : float
+        ADC full scale [V] (AVCC = 5 V).
+    block, taps : int
+        Cavity update interval and impulse-response length [samples].
+    """
+
+    pipe: Pipe = field(default=SENSOR_PIPE)
+    obstacle_radius: float = 15.0e-3
+    material: Material = field(default_factory=Material)
+    sample_rate: float = 44100.0
+    mic_sensitivity: float = 0.01778
+    mic_noise_density: float = 1.0e-7
+    amp_gain_db: float = 40.0
+    amp_noise_density: float = 30.0e-9
+    agc_threshold: float = 0.5
+    agc_attack: float = 1.1e-3
+    agc_release: float = 0.55
+    agc_max_reduction_db: float = 20.0
+    output_bias: float = 1.25
+    output_swing: float = 1.0
+    adc_bits: int = 8
+    adc_reference: float = 5.0
+    block: int = 256
+    taps: int = 512
+
+    def __post_init__(self) -> None:
+        self._native()
+
+    def replace(self, **changes) -> "SensorModel":
+        """A copy with some fields changed (validated)."""
+        return replace(self, **changes)
+
+    def with_material(self, material) -> "SensorModel":
+        """This sensor facing ``material`` (a :class:`Material` or a key of :data:`MATERIALS`)."""
+        if isinstance(material, str):
+            if material not in MATERIALS:
+                raise ValueError(f"material must be one of {sorted(MATERIALS)}, got {material!r}")
+            material = MATERIALS[material]
+        return replace(self, material=material)
+
+    def _native(self) -> "_sim.ChainConfig":
+        if not isinstance(self.pipe, Pipe):
+            raise ValueError(f"pipe must be a pretouch.acoustics.Pipe, got {type(self.pipe).__name__}")
+        if not isinstance(self.material, Material):
+            raise ValueError(f"material must be a Material, got {type(self.material).__name__}")
+        c = _sim.ChainConfig()
+        c.sample_rate = _checks.positive_float("sample_rate", self.sample_rate)
+        c.pipe = self.pipe._geometry()
+        r = float(self.obstacle_radius)
+        if not (r > 0):
+            raise ValueError(f"obstacle_radius must be > 0 m (or inf), got {self.obstacle_radius!r}")
+        c.obstacle_radius = r
+        m = _sim.Material()
+        m.reflection = self.material.reflection
+        m.extra_attenuation = _checks.non_negative_float("extra_attenuation",
+                                                         self.material.extra_attenuation)
+        c.material = m
+        for name in ("mic_sensitivity", "agc_threshold", "agc_attack", "agc_release",
+                     "output_swing", "adc_reference"):
+            setattr(c, name, _checks.positive_float(name, getattr(self, name)))
+        for name in ("mic_noise_density", "amp_noise_density", "agc_max_reduction_db",
+                     "output_bias"):
+            setattr(c, name, _checks.non_negative_float(name, getattr(self, name)))
+        c.amp_gain_db = float(self.amp_gain_db)
+        c.adc_bits = _checks.positive_int("adc_bits", self.adc_bits)
+        c.block = _checks.positive_int("block", self.block)
+        c.taps = _checks.positive_int("taps", self.taps, minimum=16)
+        c.validate()
+        return c
+
+    def resonance_frequency(self, distance) -> float:
+        """Cavity f0 [Hz] at ``distance`` [m] with this material: c / (4 L_eff)."""
+        c = self._native()
+        return self.pipe.speed_of_sound / (4.0 * _sim.effective_length(c, float(distance)))
+
+    def cavity_response(self, frequencies, distance: float = math.inf):
+        """Complex pressure gain of the cavity at ``frequencies`` [Hz], object at ``distance`` [m]."""
+        return _sim.cavity_response(self._native(), frequencies, float(distance))
