@@ -14,6 +14,7 @@ pretouch_add_gtest(test_dsp cpp/test_welch.cpp cpp/test_spectrum.cpp cpp/test_pe
                    cpp/test_seashell_estimator.cpp)
 pretouch_add_gtest(test_mapping cpp/test_occupancy_map.cpp)
 pretouch_add_gtest(test_perception cpp/test_cloud_io.cpp)
+pretouch_add_gtest(test_sim cpp/test_sim.cpp)
 # The octomap/PCL headers are needed by tests that check the files with the libraries
 # themselves.
 target_link_libraries(test_mapping PRIVATE pretouch_octomap)

@@ -1,0 +1,211 @@
+// Units of pretouch/sim: the generator, the convolver, shaped noise, the cavity response
+// against the acoustics model, and the signal chain's determinism and invariants.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+#include <vector>
+
+#include "pretouch/acoustics/pipe.hpp"
+#include "pretouch/dsp/welch.hpp"
+#include "pretouch/dsp/window.hpp"
+#include "pretouch/sim/chain.hpp"
+#include "pretouch/sim/noise.hpp"
+
+using namespace pretouch;
+using namespace pretouch::sim;
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double mean(const std::vector<double>& x) {
+  return std::accumulate(x.begin(), x.end(), 0.0) / static_cast<double>(x.size());
+}
+double variance(const std::vector<double>& x) {
+  const double m = mean(x);
+  double s = 0.0;
+  for (double v : x) s += (v - m) * (v - m);
+  return s / static_cast<double>(x.size() - 1);
+}
+}  // namespace
+
+TEST(SimRng, SameSeedSameNumbersDifferentSeedDifferent) {
+  Rng a(42), b(42), c(43);
+  for (int i = 0; i < 100; ++i) {
+    const double x = a.normal();
+    EXPECT_EQ(x, b.normal());
+    EXPECT_NE(x, c.normal());
+  }
+}
+
+TEST(SimRng, NormalHasUnitVarianceAndZeroMean) {
+  Rng rng(7);
+  std::vector<double> x(200000);
+  rng.fill_normal(x.data(), x.size());
+  EXPECT_NEAR(mean(x), 0.0, 0.01);     // 4.5 sigma of the mean
+  EXPECT_NEAR(variance(x), 1.0, 0.015);  // 4.7 sigma of the variance
+}
+
+TEST(SimConvolver, MatchesDirectConvolutionWithAnyChunking) {
+  Rng rng(3);
+  std::vector<double> x(1000), h(37);
+  rng.fill_normal(x.data(), x.size());
+  rng.fill_normal(h.data(), h.size());
+  std::vector<double> direct(x.size(), 0.0);
+  for (std::size_t n = 0; n < x.size(); ++n)
+    for (std::size_t k = 0; k < h.size() && k <= n; ++k) direct[n] += h[k] * x[n - k];
+  FftConvolver conv(64, 40);
+  conv.set_taps(h.data(), h.size());
+  std::vector<double> y(x.size());
+  std::size_t i = 0, step = 1;
+  while (i < x.size()) {  // chunks of 1, 2, ..., 64 samples
+    const std::size_t count = std::min({step, x.size() - i, std::size_t{64}});
+    conv.process(x.data() + i, y.data() + i, count);
+    i += count;
+    step = step % 64 + 1;
+  }
+  for (std::size_t n = 0; n < x.size(); ++n) EXPECT_NEAR(y[n], direct[n], 1e-10) << n;
+}
+
+TEST(SimShapedNoise, VarianceIsThePsdIntegralAndBandIsRespected) {
+  const double fs = 44100.0, psd = 2e-6;
+  const std::vector<double> f{5700.0, 6000.0, 12000.0, 12600.0}, p{psd * 1e-6, psd, psd, psd * 1e-6};
+  const auto x = shaped_noise(f, p, 441000, fs, 11);
+  // In-band integral 6 kHz x psd, plus the skirts (log-log ramps, < 1 % of it).
+  EXPECT_NEAR(variance(x), psd * 6000.0, psd * 6000.0 * 0.04);
+  dsp::WelchConfig wc;
+  wc.fs = fs;
+  wc.window = dsp::make_window(dsp::WindowType::Hann, 1024);
+  wc.noverlap = 512;
+  dsp::WelchEstimator welch(wc);
+  std::vector<double> out(welch.n_frequencies());
+  welch.estimate(x.data(), x.size(), out.data());
+  const auto freqs = welch.frequencies();
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    if (freqs[k] > 6500.0 && freqs[k] < 11500.0) EXPECT_NEAR(out[k] / psd, 1.0, 0.15) << freqs[k];
+    if (freqs[k] < 4000.0 || freqs[k] > 14000.0) EXPECT_LT(out[k] / psd, 1e-3) << freqs[k];
+  }
+}
+
+TEST(SimShapedNoise, RejectsBadKnots) {
+  EXPECT_THROW(shaped_noise({}, {}, 10, 44100.0, 1), std::invalid_argument);
+  EXPECT_THROW(shaped_noise({100.0, 50.0}, {1.0, 1.0}, 10, 44100.0, 1), std::invalid_argument);
+  EXPECT_THROW(shaped_noise({100.0}, {-1.0}, 10, 44100.0, 1), std::invalid_argument);
+  EXPECT_THROW(shaped_noise({100.0}, {1.0}, 10, 0.0, 1), std::invalid_argument);
+}
+
+TEST(SimBurstEnvelope, DutyCycleFollowsTheMeans) {
+  const auto env = burst_envelope(44100 * 200, 44100.0, 1.0, 3.0, 0.01, 5);
+  double on = 0.0;
+  for (double v : env) {
+    ASSERT_GE(v, 0.0);
+    ASSERT_LE(v, 1.0);
+    on += v;
+  }
+  EXPECT_NEAR(on / static_cast<double>(env.size()), 0.25, 0.07);  // 50 cycles: ~0.03 sigma
+}
+
+TEST(SimCavity, RigidObjectResponseIsTheAcousticsModels) {
+  ChainConfig c;
+  const std::vector<double> f{100.0, 5000.0, 10000.0, 10500.0, 15000.0};
+  for (double h : {1e-3, 4e-3, kInf}) {
+    const auto r = cavity_response(c, f, h);
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      const auto ref = acoustics::transfer_function(c.pipe, f[i], h, c.obstacle_radius, 0.0);
+      EXPECT_NEAR(r[i].real(), ref.first, 1e-9 * std::abs(r[i]));
+      EXPECT_NEAR(r[i].imag(), ref.second, 1e-9 * std::abs(r[i]));
+    }
+  }
+}
+
+TEST(SimCavity, CalibratedSensorReadsInTheThesisBand) {
+  // Thesis 3.3.1 / Fig. 3.11: 6-12 kHz for 0-10 mm, about 10.7 kHz at 10 mm.
+  ChainConfig c;
+  const double f1 = c.pipe.speed_of_sound / (4.0 * effective_length(c, 1e-3));
+  const double f10 = c.pipe.speed_of_sound / (4.0 * effective_length(c, 10e-3));
+  EXPECT_GT(f1, 6000.0);
+  EXPECT_LT(f10, 12000.0);
+  EXPECT_NEAR(f10, 10700.0, 300.0);
+}
+
+TEST(SimCavity, PorousMaterialLowersAndBroadensThePeak) {
+  ChainConfig rigid, porous;
+  porous.material.reflection = std::sqrt(1.0 - 0.85);
+  std::vector<double> f;
+  for (double x = 6000.0; x <= 12000.0; x += 5.0) f.push_back(x);
+  auto peak = [&](const ChainConfig& c) {
+    const auto r = cavity_response(c, f, 2e-3);
+    double best = 0.0;
+    for (const auto& v : r) best = std::max(best, std::abs(v));
+    return best;
+  };
+  EXPECT_LT(peak(porous), 0.8 * peak(rigid));
+  EXPECT_GT(material_attenuation(porous, 2e-3), 1.0);
+  EXPECT_EQ(material_attenuation(rigid, 2e-3), 0.0);
+  // Less confinement: a porous surface reads as if farther away.
+  EXPECT_LT(effective_length(porous, 2e-3), effective_length(rigid, 2e-3));
+}
+
+TEST(SimChain, SameSeedSameSamplesAndChunkingDoesNotMatter) {
+  ChainConfig c;
+  const std::vector<double> fk{100.0, 20000.0}, pk{1e-8, 1e-8};
+  const auto amb = shaped_noise(fk, pk, 20000, c.sample_rate, 9);
+  const double h = 3e-3;
+  std::vector<double> s1(amb.size()), r1(amb.size()), s2(amb.size()), r2(amb.size());
+  SignalChain a(c, 77), b(c, 77);
+  a.process(amb.data(), nullptr, &h, 1, amb.size(), s1.data(), r1.data());
+  std::size_t i = 0, step = 1;
+  while (i < amb.size()) {
+    const std::size_t count = std::min(step, amb.size() - i);
+    b.process(amb.data() + i, nullptr, &h, 1, count, s2.data() + i, r2.data() + i);
+    i += count;
+    step = step * 3 % 1000 + 1;
+  }
+  EXPECT_EQ(s1, s2);
+  EXPECT_EQ(r1, r2);
+  SignalChain other(c, 78);
+  std::vector<double> s3(amb.size()), r3(amb.size());
+  other.process(amb.data(), nullptr, &h, 1, amb.size(), s3.data(), r3.data());
+  EXPECT_NE(s1, s3);
+}
+
+TEST(SimChain, CodesStayInRangeAndLoudSoundEngagesTheAgc) {
+  ChainConfig c;
+  // 100 dB SPL white noise (2 Pa rms): far above the AGC threshold.
+  const std::vector<double> fk{100.0, 20000.0}, pk{4.0 / 19900.0, 4.0 / 19900.0};
+  const auto amb = shaped_noise(fk, pk, 44100, c.sample_rate, 4);
+  std::vector<double> s(amb.size()), r(amb.size());
+  const double h = kInf;
+  SignalChain chain(c, 1);
+  chain.process(amb.data(), nullptr, &h, 1, amb.size(), s.data(), r.data());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    ASSERT_GE(s[i], 0.0);
+    ASSERT_LE(s[i], 255.0);
+    ASSERT_EQ(s[i], std::floor(s[i]));
+  }
+  EXPECT_LT(chain.agc_gain_db_reference(), -10.0);
+  EXPECT_GE(chain.agc_gain_db_reference(), -20.0 - 1e-12);
+}
+
+TEST(SimChain, TimeVaryingDistanceWorksAndBadInputThrows) {
+  ChainConfig c;
+  const std::size_t n = 4096;
+  std::vector<double> amb(n, 0.0), d(n), s(n), r(n);
+  for (std::size_t i = 0; i < n; ++i) d[i] = 1e-3 + 9e-3 * static_cast<double>(i) / n;
+  SignalChain chain(c, 2);
+  EXPECT_NO_THROW(chain.process(amb.data(), nullptr, d.data(), n, n, s.data(), r.data()));
+  d[10] = -1.0;
+  EXPECT_THROW(chain.process(amb.data(), nullptr, d.data(), n, n, s.data(), r.data()),
+               std::invalid_argument);
+  EXPECT_THROW(chain.process(amb.data(), nullptr, d.data(), 7, n, s.data(), r.data()),
+               std::invalid_argument);
+  ChainConfig bad;
+  bad.material.reflection = 0.0;
+  EXPECT_THROW(SignalChain(bad, 1), std::invalid_argument);
+  bad = ChainConfig{};
+  bad.adc_bits = 0;
+  EXPECT_THROW(validate(bad), std::invalid_argument);
+}
