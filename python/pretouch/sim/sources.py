@@ -184,6 +184,8 @@ class MachineBursts(Source):
         Number of harmonics (amplitude 1/k).
     mean_on, mean_off : float
         Mean running and idle durations [s].
+    broadband : float
+        RMS of the broadband part relative to the harmonics' (0: a pure hum).
     """
 
     level_db: float = 70.0
@@ -191,6 +193,7 @@ class MachineBursts(Source):
     harmonics: int = 40
     mean_on: float = 3.0
     mean_off: float = 2.0
+    broadband: float = 0.7
 
     def _render(self, n, fs, seed):
         t = np.arange(n) / fs
@@ -202,7 +205,7 @@ class MachineBursts(Source):
                 tones += np.sin(2 * np.pi * fk * t + rng_phase[k - 1]) / k
         f, psd = _octave_psd({125.0: 0.0, 500.0: -3.0, 2000.0: -8.0, 8000.0: -14.0, 16000.0: -20.0})
         broad = _render_knots(f, psd, n, fs, _sim.derive_seed(seed, 5))
-        broad *= np.std(tones) / max(np.std(broad), 1e-30) * 0.7
+        broad *= np.std(tones) / max(np.std(broad), 1e-30) * float(self.broadband)
         env = _sim.burst_envelope(n, fs, self.mean_on, self.mean_off, 0.2, _sim.derive_seed(seed, 6))
         return _scale_to_spl((tones + broad) * env, env, self.level_db)
 
