@@ -1,0 +1,63 @@
+"""Thesis chapter 3 reproduced on the simulated sensor, one module per experiment:
+
+- :mod:`.fig36_fom_grid` -- FOM grid search over N and NFFT (Fig. 3.6)
+- :mod:`.fig37_spectra` -- the four spectra of one reading (Fig. 3.7)
+- :mod:`.fig38_distance` -- readings at 1-10 mm, sensor model, threshold (Fig. 3.8)
+- :mod:`.fig39_materials` -- materials at 2 mm (Fig. 3.9)
+- :mod:`.table31_stimulus` -- stimulus conditions, CNR and SNR (Table 3.1, Figs. 3.11-3.12)
+- :mod:`.adaptive` -- the adaptive stimulus controller (3.4.3)
+- :mod:`.calibration` -- fit, save and load a sensor model from any readings
+- :mod:`.report` -- the Markdown page with our numbers beside the thesis's
+
+:func:`run_all` runs them all (``pretouch reproduce ch3``).
+"""
+
+from __future__ import annotations
+
+import time
+
+from .calibration import SensorCalibration, fit_sensor_model, load_readings_csv, save_readings_csv
+from .common import Progress
+
+__all__ = ["SensorCalibration", "fit_sensor_model", "load_readings_csv", "run_all",
+           "save_readings_csv"]
+
+
+def run_all(output, n_readings: int = 1000, workers: int = 2, seed: int = 0, progress=None,
+            only=None) -> dict:
+    """Runs every chapter 3 experiment into ``output`` and writes report.md.
+
+    Parameters
+    ----------
+    n_readings : int
+        Readings per distance (the thesis: 1000); the FOM grid scales its recording
+        length with it.
+    only : iterable of str, optional
+        Names among "fig36", "fig37", "fig38", "fig39", "table31", "adaptive".
+    """
+    from . import adaptive, fig36_fom_grid, fig37_spectra, fig38_distance, fig39_materials, table31_stimulus
+    from .report import write_report
+
+    progress = progress or Progress()
+    steps = {
+        "fig37": lambda: fig37_spectra.run(output, seed=seed + 11, progress=progress),
+        "fig38": lambda: fig38_distance.run(output, n_readings, seed=seed + 3, progress=progress, workers=workers),
+        "fig39": lambda: fig39_materials.run(output, n_readings, seed=seed + 13, progress=progress, workers=workers),
+        "table31": lambda: table31_stimulus.run(output, n_readings, seed=seed + 5, progress=progress, workers=workers),
+        "fig36": lambda: fig36_fom_grid.run(output, seconds_per_distance=max(1.0, 9.3 * n_readings / 1000),
+                                            seed=seed + 7, progress=progress, workers=workers),
+        "adaptive": lambda: adaptive.run(output, seed=seed + 19, progress=progress),
+    }
+    chosen = list(steps) if only is None else [s for s in steps if s in set(only)]
+    unknown = set(only or ()) - set(steps)
+    if unknown:
+        raise ValueError(f"only must name experiments among {sorted(steps)}, got {sorted(unknown)}")
+    results, timings = {}, {}
+    for i, name in enumerate(chosen):
+        progress(f"== [{i + 1}/{len(chosen)}] {name}")
+        t = time.perf_counter()
+        results[name] = steps[name]()
+        timings[name] = time.perf_counter() - t
+    path = write_report(output, timings)
+    progress(f"report: {path}")
+    return results

@@ -1,0 +1,63 @@
+"""``pretouch reproduce ch3``: the chapter 3 experiments from the command line, and
+``pretouch reproduce calibrate``: a sensor model from a CSV of readings."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def _reproduce(args) -> int:
+    from . import run_all
+
+    if args.target == "ch3":
+        run_all(args.output, n_readings=args.readings, workers=args.workers, seed=args.seed,
+                only=args.only)
+        return 0
+    from .calibration import fit_sensor_model, load_readings_csv
+
+    if not args.csv:
+        raise SystemExit("reproduce calibrate needs --csv FILE")
+    d, f = load_readings_csv(args.csv, args.distance_unit)
+    model = fit_sensor_model(d, f, args.kind, max_distance=args.max_distance * 1e-3,
+                             threshold_distance=args.threshold_distance * 1e-3,
+                             check_distance=args.check_distance * 1e-3)
+    model.save(args.model)
+    print(f"{model.kind} model, threshold {model.threshold:.0f} Hz "
+          f"(below the minimum at {args.check_distance} mm: {model.threshold_below_check_minimum}), "
+          f"RMS error {model.residual_std * 1e3:.2f} mm -> {args.model}")
+    return 0
+
+
+def add_reproduce_parser(subparsers) -> argparse.ArgumentParser:
+    """Adds the ``reproduce`` subcommand to an argparse subparsers object."""
+    p = subparsers.add_parser("reproduce", help="reproduce thesis chapter 3 on the simulated sensor",
+                              description="Run the chapter 3 experiments (ch3) or calibrate a "
+                                          "sensor model from readings (calibrate).")
+    p.add_argument("target", choices=["ch3", "calibrate"])
+    p.add_argument("--output", default="out/ch3", help="output folder (ch3)")
+    p.add_argument("--readings", type=int, default=1000, help="readings per distance (thesis: 1000)")
+    p.add_argument("--workers", type=int, default=2, help="threads")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--only", nargs="*", help="fig36 fig37 fig38 fig39 table31 adaptive")
+    p.add_argument("--csv", help="readings CSV with distance and frequency columns (calibrate)")
+    p.add_argument("--distance-unit", choices=["m", "mm"], default="m")
+    p.add_argument("--kind", choices=["linear", "monotone"], default="linear")
+    p.add_argument("--max-distance", type=float, default=5.0, help="[mm]")
+    p.add_argument("--threshold-distance", type=float, default=3.0, help="[mm]")
+    p.add_argument("--check-distance", type=float, default=4.0, help="[mm]")
+    p.add_argument("--model", default="sensor_model.json", help="output model file (calibrate)")
+    p.set_defaults(func=_reproduce)
+    return p
+
+
+def main(argv=None) -> int:
+    """Standalone entry: ``python -m pretouch.experiments.cli ch3 --output DIR``."""
+    parser = argparse.ArgumentParser(prog="pretouch")
+    sub = parser.add_subparsers(dest="command", required=True)
+    add_reproduce_parser(sub)
+    args = parser.parse_args(["reproduce", *(argv if argv is not None else __import__("sys").argv[1:])])
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

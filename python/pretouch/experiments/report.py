@@ -1,0 +1,119 @@
+"""The chapter 3 report: a Markdown page with each of our numbers beside the thesis's,
+written from the experiments' JSON results."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+
+def _load(out: Path, name: str):
+    p = out / name
+    return json.loads(p.read_text()) if p.is_file() else None
+
+
+def _yes(b) -> str:
+    return "yes" if b else "**no**"
+
+
+def write_report(output, timings: dict | None = None) -> Path:
+    """Writes ``report.md`` in ``output`` from the results found there; returns its path."""
+    out = Path(output)
+    lines = ["# Thesis chapter 3 reproduced in simulation", "",
+             "Every number comes from the simulated sensor (`pretouch.sim`, constants in "
+             "docs/simulator.md) read by the project's DSP (`pretouch.dsp`). Where a finding "
+             "does not reproduce, it says so.", ""]
+    f36 = _load(out, "fig36.json")
+    if f36:
+        lines += ["## Fig. 3.6: FOM grid search", "",
+                  "| ambient | best N | best NFFT | F [Hz] | CNR | FOM | FOM at N=2048, NFFT=1024 | thesis |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for key, r in f36.items():
+            b, tc = r["best"], r["thesis_cell"] or {}
+            lines.append(f"| {key} | {b['n']} | {b['nfft']} | {b['reading_rate_hz']:.1f} | {b['cnr']:.2f} | "
+                         f"{b['fom']:.1f} | {tc.get('fom', float('nan')):.1f} | N=2048, NFFT=1024, FOM ~11, F ~20 Hz |")
+        lines += ["", "![Fig 3.6](fig36_fom_grid_band_1.5.png) ![Fig 3.6](fig36_fom_grid_none.png)", ""]
+    f37 = _load(out, "fig37.json")
+    if f37:
+        lines += ["## Fig. 3.7: the four spectra of one reading", "",
+                  f"Reading {f37['reading_hz']:.0f} Hz at {f37['distance_mm']:.0f} mm (cavity f0 "
+                  f"{f37['cavity_f0_hz']:.0f} Hz; thesis example about 10,500 Hz). The raw sensing PSD's "
+                  f"maximum is at {f37['raw_sensing_argmax_hz']:.0f} Hz: without subtraction the peak search "
+                  "would pick the low-frequency room noise, as the thesis describes.", "",
+                  "![Fig 3.7](fig37_spectra.png)", ""]
+    f38 = _load(out, "fig38.json")
+    if f38:
+        s = f38["per_distance_hz"]
+        lines += ["## Fig. 3.8: readings versus distance", "",
+                  "| quantity | ours | thesis |", "|---|---|---|",
+                  f"| threshold = lower quartile at 3 mm | {f38['threshold_hz']:.0f} Hz | 9,500 Hz |",
+                  f"| threshold below the minimum at 4 mm | {_yes(f38['threshold_below_min_at_4mm'])} "
+                  f"(min {f38['min_at_4mm_hz']:.0f} Hz) | yes |",
+                  f"| medians rise monotonically | {_yes(f38['monotonic_medians'])} | yes |",
+                  f"| saturation (90 % of the 1-10 mm rise) | {f38['saturation_mm_90pct']:.0f} mm | about 6 mm |",
+                  f"| median at 10 mm | {f38['median_at_10mm_hz']:.0f} Hz | about 10,500-11,000 Hz |",
+                  f"| linear model below 5 mm | {f38['linear_intercept_hz']:.0f} Hz + {f38['linear_slope_hz_per_mm']:.0f} Hz/mm x h, "
+                  f"RMS error {f38['linear_rms_error_mm']:.2f} mm | linear fit (coefficients not given) |",
+                  "", "| distance [mm] | " + " | ".join(s) + " |", "|---|" + "---|" * len(s),
+                  "| median [Hz] | " + " | ".join(f"{v['median']:.0f}" for v in s.values()) + " |",
+                  "| std [Hz] | " + " | ".join(f"{v['std']:.0f}" for v in s.values()) + " |",
+                  "", f"{f38['n_readings']} readings per distance, condition {f38['condition']}.", "",
+                  "![Fig 3.8](fig38_distance.png)", ""]
+    f39 = _load(out, "fig39.json")
+    if f39:
+        lines += ["## Fig. 3.9: materials at 2 mm", "",
+                  "| material | absorption | median [Hz] | IQR [Hz] | SNR [dB] |", "|---|---|---|---|---|"]
+        for m, v in f39["materials"].items():
+            lines.append(f"| {m} | {v['absorption']:.2f} | {v['median']:.0f} | {v['iqr']:.0f} | {v['snr_db']:.1f} |")
+        lines += ["", f"Porous materials (cloth, foam) noisier than every other: {_yes(f39['porous_noisier'])} "
+                  "(thesis: yes).", "", "![Fig 3.9](fig39_materials.png)", ""]
+    t31 = _load(out, "table31.json")
+    if t31:
+        lines += ["## Table 3.1: effect of the stimulus", "",
+                  "| waveform | level [dB/Hz] | CNR ours | CNR thesis | SNR ours [dB] | SNR thesis [dB] |",
+                  "|---|---|---|---|---|---|"]
+        for r in t31["rows"]:
+            lines.append(f"| {r['waveform']} | {r['level_db_per_hz']} | {r['cnr']:.2f} | {r['thesis_cnr']:.2f} | "
+                         f"{r['snr_db']:.2f} | {r['thesis_snr_db']:.2f} |")
+        fd = t31["findings"]
+        if fd:
+            lines += ["", "| finding | ours | thesis |", "|---|---|---|",
+                      f"| band-limited beats white in SNR at 0.5 / 1.5 dB/Hz | {_yes(fd['band_beats_white_snr_0.5'])} / "
+                      f"{_yes(fd['band_beats_white_snr_1.5'])} | yes / yes |",
+                      f"| band-limited beats white in CNR at 0.5 / 1.5 dB/Hz | {_yes(fd['band_beats_white_cnr_0.5'])} / "
+                      f"{_yes(fd['band_beats_white_cnr_1.5'])} | yes / yes |",
+                      f"| every stimulus improves CNR over none | {_yes(fd['stimulus_improves_cnr'])} | yes |",
+                      f"| correlation of CNR with SNR (5 conditions) | {fd['corr_cnr_snr_ours']:.3f} | "
+                      f"{fd['corr_cnr_snr_thesis']:.3f} (from Table 3.1) |",
+                      f"| correlation of our CNR / SNR with the thesis's | {fd['corr_ours_vs_thesis_cnr']:.3f} / "
+                      f"{fd['corr_ours_vs_thesis_snr']:.3f} | 1 |"]
+            none = t31["rows"][0]
+            if none["snr_db"] > 2 * none["thesis_snr_db"]:
+                lines += ["", f"**Not reproduced: the no-stimulus row.** Our quiet room (NC-30, chosen a priori) "
+                          f"gives CNR {none['cnr']:.2f} and SNR {none['snr_db']:.2f} dB against the thesis's 0.90 and "
+                          "1.40: its 6-12 kHz content, amplified by the cavity, already stands above the 8-bit ADC's "
+                          "floor. The thesis's room must have been much quieter in that band than an NC-30 curve (or "
+                          "its chain noisier); nothing here was tuned to match it."]
+        lines += ["", f"{t31['n_readings']} readings per distance, 10 distances per condition; band-limited "
+                  f"stimulus: {t31['band_limited_stimulus']}.", "",
+                  "![Fig 3.11](fig311_spectra.png) ![Fig 3.12](fig312_models.png)", ""]
+    ad = _load(out, "adaptive.json")
+    if ad:
+        lines += ["## 3.4.3: adaptive stimulus", "",
+                  f"Target SNR {ad['target_snr_db']} dB at {ad['distance_mm']:.0f} mm; the loud phase is a machine hum "
+                  "that engages the amplifier's AGC.", "",
+                  "| phase | SNR, no stimulus | SNR, fixed stimulus | SNR, adaptive | adaptive gain |",
+                  "|---|---|---|---|---|",
+                  f"| quiet | {ad['snr_quiet_no_stimulus_db']:.1f} | {ad['snr_fixed_quiet_db']:.1f} | "
+                  f"{ad['snr_adaptive_quiet_db']:.1f} | {ad['gain_adaptive_quiet']:.2f} |",
+                  f"| loud | {ad['snr_loud_no_stimulus_db']:.1f} | {ad['snr_fixed_loud_db']:.1f} | "
+                  f"{ad['snr_adaptive_loud_db']:.1f} | {ad['gain_adaptive_loud']:.2f} |", "",
+                  f"The adaptive stimulus used {ad['stimulus_power_adaptive_vs_fixed']:.2f} of the power of a fixed "
+                  f"stimulus sized for the loud phase; tracking RMS error {ad['tracking_rms_error_db']:.2f} dB. "
+                  "The thesis proposes the scheme without numbers.", "", "![adaptive](adaptive_stimulus.png)", ""]
+    if timings:
+        lines += ["## Run times", "", "| experiment | seconds |", "|---|---|"]
+        lines += [f"| {k} | {v:.1f} |" for k, v in timings.items()]
+    path = out / "report.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
