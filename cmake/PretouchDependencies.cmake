@@ -23,3 +23,16 @@ endif()
 if(PRETOUCH_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()
+
+# world: Embree ray casting. Debian 12 ships Embree 3.13, Debian 13 Embree 4; both
+# export a target `embree`. src/world/embree_compat.hpp hides the API differences.
+find_package(embree 4 QUIET)
+if(NOT embree_FOUND)
+  find_package(embree 3 QUIET)
+endif()
+if(NOT embree_FOUND OR NOT TARGET embree)
+  message(FATAL_ERROR "pretouch needs Embree 3 or 4 for the world simulator's ray casting: "
+                      "install the Debian package libembree-dev (`make deps`).")
+endif()
+string(REGEX MATCH "^[0-9]+" PRETOUCH_EMBREE_MAJOR "${embree_VERSION}")
+message(STATUS "pretouch: Embree ${embree_VERSION}")

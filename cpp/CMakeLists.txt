@@ -14,14 +14,23 @@ add_library(pretouch_core STATIC
   src/mapping/occupancy_map.cpp
   # perception: PCL clouds and files (chapters 4-5)
   src/perception/cloud_io.cpp
+  # world: scenes, Embree ray casting, Kinect-like camera, PR2-like gripper (issue 5)
+  src/world/mesh.cpp
+  src/world/material.cpp
+  src/world/world.cpp
+  src/world/camera.cpp
+  src/world/gripper.cpp
 )
 add_library(pretouch::core ALIAS pretouch_core)
 target_include_directories(pretouch_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(pretouch_core
   PUBLIC Eigen3::Eigen
-  PRIVATE FFTW3::fftw3 pcl_common pcl_io pretouch_octomap)
+  PRIVATE FFTW3::fftw3 pcl_common pcl_io pretouch_octomap embree)
 # PCL 1.13 is compiled as C++14. In C++17 Eigen switches to over-aligned operator new,
 # so objects allocated in our code and freed in PCL's (or the reverse) would use
 # mismatched allocators. Keep Eigen's C++14 behaviour in every TU that sees Eigen.
 target_compile_definitions(pretouch_core PUBLIC EIGEN_HAS_CXX17_OVERALIGN=0)
 pretouch_set_warnings(pretouch_core)
+# world: the Embree major version selects the header and API (src/world/embree_compat.hpp).
+set_source_files_properties(src/world/world.cpp PROPERTIES
+  COMPILE_DEFINITIONS "PRETOUCH_EMBREE_MAJOR=${PRETOUCH_EMBREE_MAJOR}")

@@ -1,0 +1,131 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "pretouch/world/gripper.hpp"
+
+using namespace pretouch::world;
+
+namespace {
+constexpr double kTableTop = 0.7;
+World table_world() {
+  Table t;
+  t.height = kTableTop;
+  return World(t);
+}
+int add(World& w, TriangleMesh mesh, double x, double y, Material m = Material(), double mass = 0.2) {
+  Object o;
+  o.name = "object";
+  o.mass = mass;
+  o.pose = Eigen::Isometry3d(Eigen::Translation3d(x, y, kTableTop));
+  o.parts.push_back({"body", std::move(mesh), m});
+  return w.add_object(o);
+}
+// A side grasp approaching along world +x, closing along world y, palm front at x_front.
+Eigen::Isometry3d side_wrist(double x_front, double y, double z) {
+  return Eigen::Isometry3d(Eigen::Translation3d(x_front - 0.138, y, z));
+}
+}  // namespace
+
+TEST(WorldGripper, BoxesFollowFactsSection4) {
+  const Gripper g;
+  const auto b = g.boxes(Eigen::Isometry3d::Identity(), 0.085);
+  ASSERT_EQ(b.size(), 3u);
+  EXPECT_EQ(b[1].name, "left_finger");
+  EXPECT_NEAR(b[1].pose.translation().y() - b[1].half.y(), 0.0425, 1e-12);
+  EXPECT_NEAR(b[1].pose.translation().y() + b[1].half.y(), 0.0755, 1e-12);
+  EXPECT_NEAR(b[0].pose.translation().x() + b[0].half.x(), 0.138, 1e-12);
+  EXPECT_NEAR(g.fingertip(Eigen::Isometry3d::Identity(), 0.08, true).translation().x(), 0.1615, 1e-12);
+  EXPECT_THROW(g.boxes(Eigen::Isometry3d::Identity(), 0.1), std::invalid_argument);
+}
+
+TEST(WorldGripper, BoxTriangleSeparatingAxes) {
+  Obb box;
+  box.half = {0.5, 0.5, 0.5};
+  // Crossing the box, clear of it, and clear only along an edge-cross axis (near a corner).
+  EXPECT_TRUE(box_overlaps_triangle(box, {-2, 0, 0}, {2, 0.1, 0}, {0, 2, 0.1}));
+  EXPECT_FALSE(box_overlaps_triangle(box, {2, 0, 0}, {3, 0, 0}, {2, 1, 0}));
+  EXPECT_FALSE(box_overlaps_triangle(box, {1.2, 0.9, -1}, {0.9, 1.2, -1}, {1.05, 1.05, 1}));
+  EXPECT_TRUE(box_overlaps_triangle(box, {0.1, 0.1, 0.1}, {0.2, 0.1, 0.1}, {0.1, 0.2, 0.1}));  // inside
+  const TriangleMesh m = make_box(1, 1, 1);
+  EXPECT_TRUE(point_in_mesh(m, {0.1, 0.2, 0.5}));
+  EXPECT_FALSE(point_in_mesh(m, {0.1, 0.2, 1.5}));
+}
+
+TEST(WorldGripper, BoxThatFitsIsHeld) {
+  World w = table_world();
+  const int box = add(w, make_box(0.06, 0.06, 0.2), 0.0, 0.0);
+  const GraspResult r = execute_grasp(w, Gripper(), side_wrist(-0.035, 0.0, 0.8), box);
+  EXPECT_EQ(r.outcome, GraspOutcome::Success) << r.reason;
+  EXPECT_NEAR(r.width, 0.06, 1e-5);
+  EXPECT_NEAR(r.contact_left.y(), 0.03, 1e-5);
+  EXPECT_NEAR(r.normal_left.y(), 1.0, 1e-9);
+  EXPECT_NEAR(r.cone_angle_left, 0.0, 1e-6);
+}
+
+TEST(WorldGripper, TooWideBoxCollidesWithAFinger) {
+  World w = table_world();
+  const int box = add(w, make_box(0.06, 0.12, 0.2), 0.0, 0.0);
+  const GraspResult r = execute_grasp(w, Gripper(), side_wrist(-0.035, 0.0, 0.8), box);
+  EXPECT_EQ(r.outcome, GraspOutcome::Collision) << r.reason;
+  EXPECT_EQ(r.collision.object, box);
+  EXPECT_NE(r.collision.box.find("finger"), std::string::npos);
+}
+
+TEST(WorldGripper, TooLowGraspCollidesWithTheTable) {
+  World w = table_world();
+  const int box = add(w, make_box(0.06, 0.06, 0.2), 0.0, 0.0);
+  const GraspResult r = execute_grasp(w, Gripper(), side_wrist(-0.035, 0.0, kTableTop + 0.01), box);
+  EXPECT_EQ(r.outcome, GraspOutcome::Collision);
+  EXPECT_EQ(r.collision.object, kTable);
+}
+
+TEST(WorldGripper, EmptyGapIsAMiss) {
+  World w = table_world();
+  const int box = add(w, make_box(0.06, 0.06, 0.2), 0.0, 0.2);
+  EXPECT_EQ(execute_grasp(w, Gripper(), side_wrist(-0.035, 0.0, 0.8), box).outcome, GraspOutcome::Miss);
+}
+
+TEST(WorldGripper, SteepConeSlipsOutOfTheFrictionCone) {
+  World w = table_world();
+  // Flanks 38.7 deg off vertical: beyond atan(0.5) = 26.6 deg.
+  const int cone = add(w, make_frustum(0.04, 0.0, 0.05, 64), 0.0, 0.0);
+  const GraspResult r = execute_grasp(w, Gripper(), side_wrist(-0.04, 0.0, kTableTop + 0.03), cone);
+  EXPECT_EQ(r.outcome, GraspOutcome::Slip) << r.reason;
+  EXPECT_NEAR(r.cone_angle_left, std::atan(0.04 / 0.05), 0.03);
+}
+
+TEST(WorldGripper, FragileBoxIsCrushedAndHeavyBoxSlips) {
+  Material paper;
+  paper.crush_force = 5.0;
+  World w = table_world();
+  const int fragile = add(w, make_box(0.06, 0.06, 0.2), 0.0, 0.0, paper);
+  EXPECT_EQ(execute_grasp(w, Gripper(), side_wrist(-0.035, 0.0, 0.8), fragile).outcome, GraspOutcome::Crushed);
+  World w2 = table_world();
+  const int heavy = add(w2, make_box(0.06, 0.06, 0.2), 0.0, 0.0, Material(), 10.0);  // 98 N > 2 mu 25 N
+  const GraspResult r = execute_grasp(w2, Gripper(), side_wrist(-0.035, 0.0, 0.8), heavy);
+  EXPECT_EQ(r.outcome, GraspOutcome::Slip);
+  EXPECT_NE(r.reason.find("weight"), std::string::npos);
+}
+
+TEST(WorldGripper, BarHeldAtOneEndTurnsUnlessLight) {
+  // A 0.3 m bar along x held by its near 4.7 cm: the centre of mass is 0.125 m out.
+  for (double mass : {0.5, 0.01}) {
+    World w = table_world();
+    const int bar = add(w, make_box(0.3, 0.05, 0.05), 0.15, 0.0, Material(), mass);
+    const GraspResult r = execute_grasp(w, Gripper(), side_wrist(-0.002, 0.0, kTableTop + 0.03), bar);
+    EXPECT_EQ(r.outcome, mass > 0.1 ? GraspOutcome::Slip : GraspOutcome::Success) << r.reason;
+  }
+}
+
+TEST(WorldGripper, FarObjectIsUnreachable) {
+  World w = table_world();
+  const int box = add(w, make_box(0.06, 0.06, 0.2), 0.5, 0.0);
+  const GraspResult r = execute_grasp(w, Gripper(), side_wrist(0.465, 0.0, 0.8), box);
+  EXPECT_EQ(r.outcome, GraspOutcome::Unreachable);
+  EXPECT_NE(r.reason.find("max_reach"), std::string::npos);
+  GraspParams bad;
+  bad.effort = -1;
+  EXPECT_THROW(execute_grasp(w, Gripper(), side_wrist(0, 0, 0.8), box, bad), std::invalid_argument);
+}
