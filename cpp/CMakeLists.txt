@@ -25,3 +25,9 @@ target_link_libraries(pretouch_core
 # mismatched allocators. Keep Eigen's C++14 behaviour in every TU that sees Eigen.
 target_compile_definitions(pretouch_core PUBLIC EIGEN_HAS_CXX17_OVERALIGN=0)
 pretouch_set_warnings(pretouch_core)
+# glibc's vector math library gives the spectral subtraction vectorized logarithms.
+find_library(PRETOUCH_LIBMVEC mvec)
+if(PRETOUCH_LIBMVEC AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  target_link_libraries(pretouch_core PRIVATE ${PRETOUCH_LIBMVEC})
+  target_compile_definitions(pretouch_core PRIVATE PRETOUCH_HAVE_LIBMVEC=1)
+endif()

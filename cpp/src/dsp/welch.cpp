@@ -11,6 +11,23 @@
 
 namespace pretouch::dsp {
 
+namespace {
+// Sum with four independent accumulators: a single running sum is one long chain of
+// dependent additions (4 cycles each), the most expensive step of a segment after the FFT.
+double sum_of(const double* x, std::size_t n) {
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    s0 += x[i];
+    s1 += x[i + 1];
+    s2 += x[i + 2];
+    s3 += x[i + 3];
+  }
+  for (; i < n; ++i) s0 += x[i];
+  return (s0 + s1) + (s2 + s3);
+}
+}  // namespace
+
 std::mutex& fftw_planner_mutex() {
   static std::mutex mutex;
   return mutex;
@@ -117,9 +134,7 @@ void WelchEstimator::estimate(const double* x, std::size_t n, double* psd) {
     const double* seg = x + s * step;
     double offset = 0.0, slope = 0.0;
     if (config_.detrend != Detrend::None) {
-      double sum = 0.0;
-      for (std::size_t i = 0; i < nperseg; ++i) sum += seg[i];
-      offset = sum / static_cast<double>(nperseg);
+      offset = sum_of(seg, nperseg) / static_cast<double>(nperseg);
       if (config_.detrend == Detrend::Linear && p.t_sq_sum > 0.0) {
         double cross = 0.0;
         for (std::size_t i = 0; i < nperseg; ++i)
@@ -128,19 +143,23 @@ void WelchEstimator::estimate(const double* x, std::size_t n, double* psd) {
         offset -= slope * p.t_mean;  // line value at i is offset + slope * i
       }
     }
+    double* __restrict in = p.in;  // no aliasing: lets the compiler vectorize
     if (slope == 0.0) {
-      for (std::size_t i = 0; i < nperseg; ++i) p.in[i] = (seg[i] - offset) * w[i];
+      for (std::size_t i = 0; i < nperseg; ++i) in[i] = (seg[i] - offset) * w[i];
     } else {
       for (std::size_t i = 0; i < nperseg; ++i)
-        p.in[i] = (seg[i] - offset - slope * static_cast<double>(i)) * w[i];
+        in[i] = (seg[i] - offset - slope * static_cast<double>(i)) * w[i];
     }
     // p.in[nperseg..nfft) stays zero: FFTW's r2c with a fresh plan does not write input.
     fftw_execute_dft_r2c(p.plan, p.in, p.out);
-    double* dst = median ? p.per_segment.data() + s * bins : p.accumulator.data();
-    for (std::size_t k = 0; k < bins; ++k) {
-      const double re = p.out[k][0], im = p.out[k][1];
-      if (median) dst[k] = re * re + im * im;
-      else dst[k] += re * re + im * im;
+    double* __restrict dst = median ? p.per_segment.data() + s * bins : p.accumulator.data();
+    const double* __restrict spectrum = &p.out[0][0];  // interleaved re, im
+    if (median) {
+      for (std::size_t k = 0; k < bins; ++k)
+        dst[k] = spectrum[2 * k] * spectrum[2 * k] + spectrum[2 * k + 1] * spectrum[2 * k + 1];
+    } else {
+      for (std::size_t k = 0; k < bins; ++k)
+        dst[k] += spectrum[2 * k] * spectrum[2 * k] + spectrum[2 * k + 1] * spectrum[2 * k + 1];
     }
   }
 

@@ -1,0 +1,1 @@
+"""Studies that justify the project's choices (each runnable with ``python -m``)."""
