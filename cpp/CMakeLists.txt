@@ -34,3 +34,9 @@ pretouch_set_warnings(pretouch_core)
 # world: the Embree major version selects the header and API (src/world/embree_compat.hpp).
 set_source_files_properties(src/world/world.cpp PROPERTIES
   COMPILE_DEFINITIONS "PRETOUCH_EMBREE_MAJOR=${PRETOUCH_EMBREE_MAJOR}")
+# glibc's vector math library gives the spectral subtraction vectorized logarithms.
+find_library(PRETOUCH_LIBMVEC mvec)
+if(PRETOUCH_LIBMVEC AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  target_link_libraries(pretouch_core PRIVATE ${PRETOUCH_LIBMVEC})
+  target_compile_definitions(pretouch_core PRIVATE PRETOUCH_HAVE_LIBMVEC=1)
+endif()
