@@ -11,8 +11,8 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 # Debian 12 and 13 share these names.
 APT_PACKAGES := g++ make pkg-config python3-dev python3-venv \
-  libpcl-dev liboctomap-dev libeigen3-dev libfftw3-dev libgtest-dev
-PIP_PACKAGES := numpy matplotlib scipy pytest scikit-build-core pybind11 cmake ninja
+  libpcl-dev liboctomap-dev libeigen3-dev libfftw3-dev libgtest-dev libembree-dev
+PIP_PACKAGES := numpy matplotlib scipy pytest scikit-build-core pybind11 cmake ninja trimesh
 
 SOURCES := $(shell find cpp bindings firmware cmake -type f 2>/dev/null) CMakeLists.txt pyproject.toml
 INSTALL_STAMP := $(BUILD_DIR)/.installed

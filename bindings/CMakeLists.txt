@@ -8,6 +8,7 @@ pybind11_add_module(_core MODULE
   dsp.cpp
   mapping.cpp
   perception.cpp
+  world.cpp
 )
 target_link_libraries(_core PRIVATE pretouch::core)
 target_compile_definitions(_core PRIVATE PRETOUCH_VERSION="${PROJECT_VERSION}")

@@ -9,6 +9,7 @@ void pybind_acoustics(py::module_& m);
 void pybind_dsp(py::module_& m);
 void pybind_mapping(py::module_& m);
 void pybind_perception(py::module_& m);
+void pybind_world(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "pretouch compiled core (C++17: acoustics, dsp, mapping, perception)";
@@ -21,4 +22,6 @@ PYBIND11_MODULE(_core, m) {
   pybind_dsp(dsp);
   pybind_mapping(mapping);
   pybind_perception(perception);
+  py::module_ world = m.def_submodule("world", "scenes, Embree ray casting, depth camera, gripper");
+  pybind_world(world);
 }

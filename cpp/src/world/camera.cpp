@@ -91,7 +91,12 @@ DepthFrame DepthCamera::capture(const World& world, const Eigen::Isometry3d& pos
   const Eigen::Vector3d projector = pose * Eigen::Vector3d(-p.baseline, 0.0, 0.0);
   const float proj[3] = {float(projector.x()), float(projector.y()), float(projector.z())};
   const double cos_grazing = std::cos(p.grazing_angle);
-  const double fb = p.fx * p.baseline;
+  // Pass 1: classify by material and angle; collect the pixels still standing for the
+  // projector's shadow test, done in one batch.
+  std::vector<std::uint32_t> lit;
+  std::vector<float> targets;
+  lit.reserve(n);
+  targets.reserve(3 * n);
   for (std::size_t i = 0; i < n; ++i) {
     const RawHit& h = hits[i];
     if (!std::isfinite(h.t)) continue;
@@ -116,21 +121,29 @@ DepthFrame DepthCamera::capture(const World& world, const Eigen::Isometry3d& pos
         continue;
       }
     }
+    f.status[i] = PixelStatus::Valid;
     if (p.baseline > 0.0) {
-      // Is the surface point lit by the projector? Pull the target 1 mm toward the
-      // projector so the surface itself never counts as the blocker.
+      // Pull the target 1 mm toward the projector so the surface itself never counts as
+      // the blocker.
       const Eigen::Vector3d hit = eye + double(h.t) * d;
-      const Eigen::Vector3d back = (projector - hit).normalized();
-      const Eigen::Vector3d target = hit + 1e-3 * back;
-      const float tg[3] = {float(target.x()), float(target.y()), float(target.z())};
-      std::uint8_t blocked = 0;
-      world.occluded_batch(proj, tg, 1, &blocked);
-      if (blocked) {
-        f.status[i] = PixelStatus::Shadow;
-        continue;
-      }
+      const Eigen::Vector3d target = hit + 1e-3 * (projector - hit).normalized();
+      lit.push_back(std::uint32_t(i));
+      targets.push_back(float(target.x()));
+      targets.push_back(float(target.y()));
+      targets.push_back(float(target.z()));
     }
-    double z = double(h.t);
+  }
+  if (!lit.empty()) {
+    std::vector<std::uint8_t> blocked(lit.size());
+    world.occluded_batch(proj, targets.data(), lit.size(), blocked.data());
+    for (std::size_t k = 0; k < lit.size(); ++k)
+      if (blocked[k]) f.status[lit[k]] = PixelStatus::Shadow;
+  }
+  // Pass 2: noise, quantization and the range gate on what the projector lit.
+  const double fb = p.fx * p.baseline;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (f.status[i] != PixelStatus::Valid) continue;
+    double z = double(hits[i].t);
     if (p.noise_k > 0.0) z += p.noise_k * z * z * standard_normal(seed, i);
     if (p.disparity_step > 0.0 && fb > 0.0 && z > 0.0) {
       const double disparity = std::round(fb / z / p.disparity_step) * p.disparity_step;
@@ -140,7 +153,6 @@ DepthFrame DepthCamera::capture(const World& world, const Eigen::Isometry3d& pos
       f.status[i] = PixelStatus::OutOfRange;
       continue;
     }
-    f.status[i] = PixelStatus::Valid;
     f.points[3 * i] = double(rays_[3 * i]) * z;
     f.points[3 * i + 1] = double(rays_[3 * i + 1]) * z;
     f.points[3 * i + 2] = z;

@@ -1,5 +1,6 @@
 #include "pretouch/world/world.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -209,23 +210,44 @@ bool World::occluded(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
 void World::cast_batch(const float origin[3], const float* directions, std::size_t n, float t_max,
                        RawHit* out, bool coherent) const {
   commit();
-  RTCRayHit rh;
-  for (std::size_t i = 0; i < n; ++i) {
-    init_ray(rh.ray, origin, directions + 3 * i, 0.0f, t_max);
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    embree::intersect1(embree_->scene, rh, coherent);
-    RawHit& h = out[i];
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
-      h.t = std::numeric_limits<float>::infinity();
-      h.nx = h.ny = h.nz = 0.0f;
-      h.geometry = RTC_INVALID_GEOMETRY_ID;
-    } else {
-      h.t = rh.ray.tfar;
-      h.nx = rh.hit.Ng_x;
-      h.ny = rh.hit.Ng_y;
-      h.nz = rh.hit.Ng_z;
-      h.geometry = rh.hit.geomID;
+  // Packets of 8 neighbouring rays: Embree traverses them together with SIMD, which for
+  // coherent camera rays is about twice the single-ray rate.
+  alignas(32) RTCRayHit8 rh;
+  alignas(32) int valid[8];
+  for (std::size_t base = 0; base < n; base += 8) {
+    const std::size_t m = std::min<std::size_t>(8, n - base);
+    for (std::size_t k = 0; k < 8; ++k) {
+      valid[k] = k < m ? -1 : 0;
+      const float* d = directions + 3 * (base + (k < m ? k : 0));
+      rh.ray.org_x[k] = origin[0];
+      rh.ray.org_y[k] = origin[1];
+      rh.ray.org_z[k] = origin[2];
+      rh.ray.dir_x[k] = d[0];
+      rh.ray.dir_y[k] = d[1];
+      rh.ray.dir_z[k] = d[2];
+      rh.ray.tnear[k] = 0.0f;
+      rh.ray.tfar[k] = t_max;
+      rh.ray.time[k] = 0.0f;
+      rh.ray.mask[k] = 0xFFFFFFFFu;
+      rh.ray.id[k] = 0;
+      rh.ray.flags[k] = 0;
+      rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+    }
+    embree::intersect8(valid, embree_->scene, rh, coherent);
+    for (std::size_t k = 0; k < m; ++k) {
+      RawHit& h = out[base + k];
+      if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
+        h.t = std::numeric_limits<float>::infinity();
+        h.nx = h.ny = h.nz = 0.0f;
+        h.geometry = RTC_INVALID_GEOMETRY_ID;
+      } else {
+        h.t = rh.ray.tfar[k];
+        h.nx = rh.hit.Ng_x[k];
+        h.ny = rh.hit.Ng_y[k];
+        h.nz = rh.hit.Ng_z[k];
+        h.geometry = rh.hit.geomID[k];
+      }
     }
   }
 }
@@ -233,19 +255,35 @@ void World::cast_batch(const float origin[3], const float* directions, std::size
 void World::occluded_batch(const float origin[3], const float* targets, std::size_t n,
                            std::uint8_t* blocked) const {
   commit();
-  RTCRay r;
-  for (std::size_t i = 0; i < n; ++i) {
-    const float* t = targets + 3 * i;
-    const float d[3] = {t[0] - origin[0], t[1] - origin[1], t[2] - origin[2]};
-    const float len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    if (!(len > 2e-4f)) {
-      blocked[i] = 0;
-      continue;
+  alignas(32) RTCRay8 r;
+  alignas(32) int valid[8];
+  for (std::size_t base = 0; base < n; base += 8) {
+    const std::size_t m = std::min<std::size_t>(8, n - base);
+    for (std::size_t k = 0; k < 8; ++k) {
+      valid[k] = 0;
+      if (k >= m) continue;
+      const float* t = targets + 3 * (base + k);
+      const float d[3] = {t[0] - origin[0], t[1] - origin[1], t[2] - origin[2]};
+      const float len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      blocked[base + k] = 0;
+      if (!(len > 2e-4f)) continue;  // target at the origin: nothing can lie between
+      valid[k] = -1;
+      r.org_x[k] = origin[0];
+      r.org_y[k] = origin[1];
+      r.org_z[k] = origin[2];
+      r.dir_x[k] = d[0] / len;
+      r.dir_y[k] = d[1] / len;
+      r.dir_z[k] = d[2] / len;
+      r.tnear[k] = 1e-4f;
+      r.tfar[k] = len - 1e-4f;
+      r.time[k] = 0.0f;
+      r.mask[k] = 0xFFFFFFFFu;
+      r.id[k] = 0;
+      r.flags[k] = 0;
     }
-    const float u[3] = {d[0] / len, d[1] / len, d[2] / len};
-    init_ray(r, origin, u, 1e-4f, len - 1e-4f);
-    embree::occluded1(embree_->scene, r);
-    blocked[i] = r.tfar < 0.0f ? 1 : 0;
+    embree::occluded8(valid, embree_->scene, r);
+    for (std::size_t k = 0; k < m; ++k)
+      if (valid[k]) blocked[base + k] = r.tfar[k] < 0.0f ? 1 : 0;
   }
 }
 

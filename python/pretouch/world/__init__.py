@@ -1,0 +1,24 @@
+"""The world simulator: tabletop scenes, a Kinect-like depth camera, a PR2-like gripper.
+
+- :mod:`.scene` -- scene files (TOML), :class:`Scene`, :func:`random_scene`
+- :mod:`.objects` -- the thesis's objects (:data:`LIBRARY`)
+- :mod:`.materials` -- material presets
+- :mod:`.camera` -- :class:`KinectCamera`, :class:`DepthFrame`
+- :mod:`.gripper` -- :func:`grasp`, :func:`grasp_pose`
+- :mod:`.sensors` -- fingertip sensors and motions
+- ``python -m pretouch.world.render SCENE --output DIR`` -- figures and a PCD of any scene
+"""
+
+from .._core.world import World, look_at, make_box, make_cylinder, make_frustum, make_gable_box, make_studded_brick
+from .camera import NOTHING, STATUS, TABLE, DepthFrame, KinectCamera
+from .gripper import Gripper, GraspResult, grasp, grasp_pose
+from .materials import PRESETS, Material, material
+from .objects import LIBRARY, ObjectSpec, library_object
+from .scene import Scene, SceneError, load_mesh, load_scene, object_pose, parse_scene, random_scene
+
+__all__ = [
+    "World", "look_at", "make_box", "make_cylinder", "make_frustum", "make_gable_box", "make_studded_brick",
+    "NOTHING", "STATUS", "TABLE", "DepthFrame", "KinectCamera", "Gripper", "GraspResult", "grasp", "grasp_pose",
+    "PRESETS", "Material", "material", "LIBRARY", "ObjectSpec", "library_object", "Scene", "SceneError",
+    "load_mesh", "load_scene", "object_pose", "parse_scene", "random_scene",
+]
