@@ -48,6 +48,24 @@ target_compile_options(pretouch_avr_host PRIVATE ${PRETOUCH_FW_WARN})
 set_target_properties(pretouch_avr_host PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/avr.cmake)
+
+# ---- simavr: the chip's ELF run instruction by instruction (Debian libsimavr-dev) --
+# Found directly rather than through simavr.pc, whose Requires.private on libelf.pc
+# fails on machines without libelf-dev although libsimavr.so links fine without it.
+find_path(PRETOUCH_SIMAVR_INCLUDE sim_avr.h PATH_SUFFIXES simavr)
+find_library(PRETOUCH_SIMAVR_LIB NAMES simavr)
+set(SIMAVR_FOUND OFF)
+if(PRETOUCH_SIMAVR_INCLUDE AND PRETOUCH_SIMAVR_LIB)
+  set(SIMAVR_FOUND ON)
+endif()
+if(SIMAVR_FOUND)
+  add_library(pretouch_avr_simavr STATIC harness/simavr/simavr_board.cpp)
+  target_include_directories(pretouch_avr_simavr PUBLIC ${PRETOUCH_FW_DIR}/harness/simavr)
+  target_include_directories(pretouch_avr_simavr SYSTEM PRIVATE ${PRETOUCH_SIMAVR_INCLUDE})
+  target_link_libraries(pretouch_avr_simavr PUBLIC pretouch_avr_host ${PRETOUCH_SIMAVR_LIB})
+  target_compile_options(pretouch_avr_simavr PRIVATE ${PRETOUCH_FW_WARN})
+  set_target_properties(pretouch_avr_simavr PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/picoblaze.cmake OPTIONAL)
 
 if(PRETOUCH_FW_TESTS)

@@ -20,7 +20,8 @@ std::vector<SpiTransaction> regular_schedule(int n, double period_s, double cs_t
   std::vector<SpiTransaction> s;
   s.reserve(static_cast<size_t>(n));
   for (int k = 0; k < n; ++k) {
-    const double t0 = 10e-6 + k * period_s;  // 10 us after power-on: set-up is done
+    // 100 us after power-on: on the chip the C start-up and main()'s set-up take ~12 us.
+    const double t0 = 100e-6 + k * period_s;
     const double b = t0 + cs_to_sck_s;
     const double e = b + 8.0 / sck_hz;
     s.push_back({t0, b, e, e + cs_hold_s, mosi_cycle[static_cast<size_t>(k) % mosi_cycle.size()]});
