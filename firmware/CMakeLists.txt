@@ -66,7 +66,8 @@ if(SIMAVR_FOUND)
   target_compile_options(pretouch_avr_simavr PRIVATE ${PRETOUCH_FW_WARN})
   set_target_properties(pretouch_avr_simavr PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endif()
-include(${CMAKE_CURRENT_SOURCE_DIR}/picoblaze.cmake OPTIONAL)
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/picoblaze.cmake)
 
 if(PRETOUCH_FW_TESTS)
   enable_testing()

@@ -188,10 +188,9 @@ void AvrBoard::start_conversion(double t) {
   const double t0 = adc_enable_t_ + std::max(0.0, k) * tadc;
   const double sh = first_conversion_ ? 13.5 : 1.5;
   const double len = first_conversion_ ? 25.0 : 13.0;
-  const double v = analog_(t0 + sh * tadc);
-  long code = static_cast<long>(std::floor(v / tm_.vref_volts * 1024.0));
-  code = std::clamp(code, 0L, 1023L);
-  adc_result_ = static_cast<uint16_t>(code);
+  // The input is evaluated when the conversion completes (the S/H instant is then
+  // in the past, so an input that depends on the board's own pins sees them).
+  adc_sh_t_ = t0 + sh * tadc;
   adc_done_t_ = t0 + len * tadc;
   converting_ = true;
   first_conversion_ = false;
@@ -199,6 +198,10 @@ void AvrBoard::start_conversion(double t) {
 
 void AvrBoard::complete_conversion() {
   converting_ = false;
+  const double v = analog_(adc_sh_t_);
+  long code = static_cast<long>(std::floor(v / tm_.vref_volts * 1024.0));
+  code = std::clamp(code, 0L, 1023L);
+  adc_result_ = static_cast<uint16_t>(code);
   const bool adlar = regs_[kADMUX] & bADLAR;
   const uint8_t hi = adlar ? static_cast<uint8_t>(adc_result_ >> 2) : static_cast<uint8_t>(adc_result_ >> 8);
   const uint8_t lo = adlar ? static_cast<uint8_t>((adc_result_ & 3) << 6) : static_cast<uint8_t>(adc_result_ & 0xFF);

@@ -131,6 +131,7 @@ class AvrBoard : public SlaveBoard {
   bool converting_ = false;
   bool first_conversion_ = true;
   double adc_done_t_ = 0.0;
+  double adc_sh_t_ = 0.0;
   uint16_t adc_result_ = 0;
   double adc_enable_t_ = 0.0;
   // SPI slave

@@ -5,6 +5,7 @@
 #include <sim_io.h>
 #include <avr_adc.h>
 #include <avr_ioport.h>
+#include <sim_cycle_timers.h>
 
 #include <cmath>
 #include <cstring>
@@ -67,9 +68,16 @@ struct SimavrBoard::Impl {
     const double tadc = kPrescale[s->avr->data[kADCSRA] & 7] / s->f;
     const double sh = s->first_conversion ? 13.5 : 1.5;
     s->first_conversion = false;
-    const double v = s->analog(s->t() + sh * tadc);
-    avr_raise_irq(s->adc0, static_cast<uint32_t>(std::lround(std::fmax(0.0, v) * 1000.0)));
+    // simavr reads ADC0 when the conversion ends: set it at the S/H instant.
+    const auto delay = static_cast<avr_cycle_count_t>(std::llround(sh * tadc * s->f));
+    avr_cycle_timer_register(s->avr, delay, &Impl::sample_now, s);
     ++s->owner->stats_.adc_conversions;
+  }
+  static avr_cycle_count_t sample_now(avr_t*, avr_cycle_count_t, void* p) {
+    auto* s = static_cast<Impl*>(p);
+    const double v = s->analog(s->t());
+    avr_raise_irq(s->adc0, static_cast<uint32_t>(std::lround(std::fmax(0.0, v) * 1000.0)));
+    return 0;
   }
   static void portd_change(avr_irq_t*, uint32_t v, void* p) {
     auto* s = static_cast<Impl*>(p);
