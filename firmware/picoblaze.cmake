@@ -13,3 +13,7 @@ if(TARGET pretouch_avr_simavr)
   target_compile_definitions(pretouch_fw_cosim PRIVATE PRETOUCH_HAVE_SIMAVR=1)
 endif()
 target_compile_options(pretouch_fw_cosim PRIVATE ${PRETOUCH_FW_WARN})
+
+add_executable(pretouch_pb_dump picoblaze/sim/pb_dump.cpp)
+target_link_libraries(pretouch_pb_dump PRIVATE pretouch_picoblaze)
+target_compile_options(pretouch_pb_dump PRIVATE ${PRETOUCH_FW_WARN})

@@ -46,3 +46,49 @@ else()
   add_test(NAME firmware.simavr.missing COMMAND ${CMAKE_COMMAND} -E echo "simavr not found: install libsimavr-dev (pkg-config simavr)")
   set_tests_properties(firmware.simavr.missing PROPERTIES WILL_FAIL ON)
 endif()
+
+# PicoBlaze simulator and WG006 models.
+add_executable(test_fw_picoblaze ${PRETOUCH_FW_TEST_DIR}/test_picoblaze.cpp)
+target_link_libraries(test_fw_picoblaze PRIVATE pretouch_picoblaze GTest::gtest_main)
+target_compile_definitions(test_fw_picoblaze PRIVATE PRETOUCH_PB_DIR="${PRETOUCH_FW_DIR}/picoblaze")
+target_compile_options(test_fw_picoblaze PRIVATE ${PRETOUCH_FW_WARN})
+gtest_discover_tests(test_fw_picoblaze TEST_PREFIX firmware.picoblaze. DISCOVERY_MODE PRE_TEST)
+
+# opbasm (PyPI) as the reference assembler: same words as ours for both listings.
+find_program(PRETOUCH_OPBASM opbasm)
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(PRETOUCH_OPBASM AND Python3_FOUND)
+  add_test(NAME firmware.opbasm_matches
+    COMMAND ${Python3_EXECUTABLE} ${PRETOUCH_FW_TEST_DIR}/opbasm_check.py --opbasm ${PRETOUCH_OPBASM}
+            --pbdir ${PRETOUCH_FW_DIR}/picoblaze --pbdump $<TARGET_FILE:pretouch_pb_dump>
+            --work ${CMAKE_CURRENT_BINARY_DIR}/opbasm)
+endif()
+
+# Co-simulation: one simulated second each; the listing's numbers are asserted as
+# what the firmware does (they are findings, see firmware/README.md).
+function(pretouch_fw_cosim_test name args)
+  string(REPLACE ";" "@@" expect_esc "${ARGN}")
+  add_test(NAME firmware.cosim.${name}
+    COMMAND ${CMAKE_COMMAND} -DCOSIM=$<TARGET_FILE:pretouch_fw_cosim> "-DARGS=${args}" "-DEXPECT=${expect_esc}"
+            -P ${PRETOUCH_FW_TEST_DIR}/test_cosim.cmake)
+  if(name MATCHES simavr)
+    set_tests_properties(firmware.cosim.${name} PROPERTIES
+      FIXTURES_REQUIRED "avr_elf_seashell_atmega168pa;avr_elf_optical_atmega168pa")
+  endif()
+endfunction()
+pretouch_fw_cosim_test(seashell_host "--board seashell --seconds 1"
+  "rate 10583\\.[0-9] Hz" "OVER BUDGET" "missed overflows 2[0-9][0-9][0-9][0-9]")
+pretouch_fw_cosim_test(seashell_corrected_host "--board seashell --variant corrected --seconds 1"
+  "rate 43478\\.[0-9] Hz" "missed overflows 0" "fits")
+pretouch_fw_cosim_test(optical_host "--board optical --seconds 1"
+  "ch1: 500 samples, rate 500\\.0 Hz" "missed overflows 0" "S/H comes AFTER")
+if(TARGET pretouch_avr_simavr)
+  pretouch_fw_cosim_test(seashell_simavr "--board seashell --avr simavr --seconds 1"
+    "rate 10583\\.[0-9] Hz" "write collisions \\(WCOL\\) 1058[0-9]")
+  pretouch_fw_cosim_test(seashell_corrected_simavr "--board seashell --variant corrected --avr simavr --seconds 1"
+    "rate 43478\\.[0-9] Hz" "write collisions \\(WCOL\\) 0,")
+  pretouch_fw_cosim_test(optical_simavr "--board optical --avr simavr --seconds 1"
+    "rate 500\\.0 Hz" "missed overflows 0")
+endif()
+add_test(NAME firmware.cosim.bad_board COMMAND pretouch_fw_cosim --board sonar)
+set_tests_properties(firmware.cosim.bad_board PROPERTIES PASS_REGULAR_EXPRESSION "--board: expected seashell or optical")
