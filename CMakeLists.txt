@@ -19,6 +19,9 @@ endif()
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(PretouchWarnings)
 include(PretouchDependencies)
+if(PRETOUCH_BUILD_TESTS)
+  enable_testing()  # before any add_subdirectory, so every directory's tests register
+endif()
 
 add_subdirectory(cpp)
 if(PRETOUCH_BUILD_PYTHON)
@@ -28,6 +31,5 @@ if(PRETOUCH_BUILD_FIRMWARE AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/firmware/CMak
   add_subdirectory(firmware)
 endif()
 if(PRETOUCH_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()

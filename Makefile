@@ -11,7 +11,8 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 # Debian 12 and 13 share these names.
 APT_PACKAGES := g++ make pkg-config python3-dev python3-venv \
-  libpcl-dev liboctomap-dev libeigen3-dev libfftw3-dev libgtest-dev
+  libpcl-dev liboctomap-dev libeigen3-dev libfftw3-dev libgtest-dev \
+  gcc-avr avr-libc binutils-avr simavr libsimavr-dev
 PIP_PACKAGES := numpy matplotlib scipy pytest scikit-build-core pybind11 cmake ninja
 
 SOURCES := $(shell find cpp bindings firmware cmake -type f 2>/dev/null) CMakeLists.txt pyproject.toml
@@ -31,6 +32,10 @@ $(VENV)/.stamp: Makefile | deps
 	@[ -x $(PY) ] || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q $(PIP_PACKAGES)
+	@# opbasm (the reference PicoBlaze assembler) needs lib2to3, gone in Python 3.13.
+	@if $(PY) -c 'import sys; sys.exit(sys.version_info >= (3, 13))'; then \
+	  sh firmware/picoblaze/tools/install_opbasm.sh $(PY); \
+	else echo "Python >= 3.13: no opbasm, the test firmware.opbasm_matches is skipped"; fi
 	@touch $@
 
 venv: deps $(VENV)/.stamp

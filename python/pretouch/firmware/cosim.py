@@ -23,7 +23,8 @@ def _executable() -> str:
     if exe:
         return exe
     root = pathlib.Path(__file__).resolve().parents[3]
-    for cand in (root / "build" / "fw" / "pretouch_fw_cosim", root / "build" / "firmware" / "pretouch_fw_cosim"):
+    for cand in (root / "build" / "dev" / "firmware" / "pretouch_fw_cosim",
+                 root / "build" / "fw" / "pretouch_fw_cosim"):
         if cand.exists():
             return str(cand)
     raise FileNotFoundError("pretouch_fw_cosim not found: build firmware/ or set PRETOUCH_FW_COSIM")
@@ -90,6 +91,33 @@ def read_buffers(path: str | os.PathLike, board: str = "seashell"):
     else:
         ch = bufs[:, 4:8]
     return ts.astype(np.float64), ch.astype(np.float64)
+
+
+def seashell_readings(path: str | os.PathLike, config=None):
+    """Feed the seashell buffers the host received to the project's DSP.
+
+    The per-channel sample rate is measured from the buffers' 1-us timestamps (254
+    samples per buffer), so the listing's real rate is used, not the thesis's.
+
+    Parameters
+    ----------
+    path : path of ``buffers.bin`` written by :func:`run_cosim` (seashell board).
+    config : pretouch.dsp.SeashellConfig, optional
+        Its sample_rate is replaced by the measured one; its band must fit under the
+        measured Nyquist frequency (ValueError otherwise).
+
+    Returns
+    -------
+    (sample_rate [Hz], pretouch.dsp.Readings)
+    """
+    from ..dsp import SeashellConfig, process
+
+    ts, ch = read_buffers(path, "seashell")
+    if ts.size < 2:
+        raise ValueError(f"path: need at least 2 buffers to measure the rate, got {ts.size}")
+    rate = 254.0 / (float(np.mean(np.diff(ts))) * 1e-6)
+    config = (SeashellConfig() if config is None else config).replace(sample_rate=rate)
+    return rate, process(ch[:, 1], ch[:, 0], config)
 
 
 def main(argv=None) -> int:
