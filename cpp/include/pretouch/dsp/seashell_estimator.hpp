@@ -73,7 +73,7 @@ class SeashellEstimator {
   std::size_t pending() const { return fill_; }
   /// Samples per channel consumed since construction or reset().
   std::size_t samples_seen() const { return samples_seen_; }
-  /// Spectra of the most recent reading (empty vectors before the first one).
+  /// Spectra of the most recent reading (all zeros before the first one).
   const SeashellSpectra& last_spectra() const { return spectra_; }
 
   /// Discards pending samples and restarts the clock at start_time [s].
