@@ -5,6 +5,7 @@ Commands
 demo        the seashell sensor demonstration (``make demo``)
 read        readings from a two-channel WAV file, as CSV
 peak-bias   the peak-estimator accuracy study
+cosim       the firmware co-simulation and its timing report
 """
 
 from __future__ import annotations
@@ -43,6 +44,16 @@ def _peak_bias(args) -> int:
     return 0
 
 
+def _cosim(args) -> int:
+    import tempfile
+
+    from .firmware.cosim import run_cosim
+
+    out = args.out or tempfile.mkdtemp(prefix="pretouch_cosim_")
+    sys.stdout.write(run_cosim(args.board, args.seconds, args.avr, args.variant, args.seed, out))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="pretouch", description="pretouch sensing toolkit")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -66,6 +77,15 @@ def build_parser() -> argparse.ArgumentParser:
     bias = sub.add_parser("peak-bias", help="accuracy of the sub-bin peak estimators")
     bias.add_argument("--seed", type=int, default=0)
     bias.set_defaults(func=_peak_bias)
+
+    cosim = sub.add_parser("cosim", help="firmware co-simulation: AVR + PicoBlaze timing report")
+    cosim.add_argument("--board", default="seashell", choices=("seashell", "optical"))
+    cosim.add_argument("--seconds", type=float, default=1.0, help="simulated time [s]")
+    cosim.add_argument("--avr", default="host", choices=("host", "simavr"))
+    cosim.add_argument("--variant", default="listing", choices=("listing", "corrected"))
+    cosim.add_argument("--seed", type=int, default=1)
+    cosim.add_argument("--out", default=None, help="folder for buffers.bin and channels.wav")
+    cosim.set_defaults(func=_cosim)
 
     try:  # experiment commands, when that subpackage is installed
         from .experiments.cli import add_reproduce_parser
