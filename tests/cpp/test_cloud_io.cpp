@@ -4,20 +4,15 @@
 #include <pcl/point_types.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <stdexcept>
 #include <string>
+
+#include "temp_path.hpp"
 
 #include "pretouch/perception/cloud_io.hpp"
 
 using namespace pretouch::perception;
 
-namespace {
-std::string temp_path(const char* name) {
-  const char* dir = std::getenv("PRETOUCH_TEST_TMP");
-  return std::string(dir ? dir : "/tmp") + "/" + name;
-}
-}  // namespace
 
 TEST(CloudIo, OrganizedRoundTripKeepsLayoutAndNaN) {
   Cloud c;

@@ -3,20 +3,15 @@
 #include <octomap/OcTree.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <stdexcept>
 #include <string>
+
+#include "temp_path.hpp"
 
 #include "pretouch/mapping/occupancy_map.hpp"
 
 using namespace pretouch::mapping;
 
-namespace {
-std::string temp_path(const char* name) {
-  const char* dir = std::getenv("PRETOUCH_TEST_TMP");
-  return std::string(dir ? dir : "/tmp") + "/" + name;
-}
-}  // namespace
 
 TEST(OccupancyMap, ScanMarksHitOccupiedAndRayFree) {
   OccupancyMap map(0.005);
