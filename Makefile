@@ -62,6 +62,7 @@ demo: build
 
 bench: build
 	$(PY) benchmarks/bench_dsp.py
+	$(PY) benchmarks/bench_camera.py
 
 clean:
 	rm -rf build out
