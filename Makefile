@@ -11,8 +11,9 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 # Debian 12 and 13 share these names.
 APT_PACKAGES := g++ make pkg-config python3-dev python3-venv \
-  libpcl-dev liboctomap-dev libeigen3-dev libfftw3-dev libgtest-dev
-PIP_PACKAGES := numpy matplotlib scipy pytest scikit-build-core pybind11 cmake ninja
+  libpcl-dev liboctomap-dev libeigen3-dev libfftw3-dev libgtest-dev libembree-dev \
+  gcc-avr avr-libc binutils-avr simavr libsimavr-dev
+PIP_PACKAGES := numpy matplotlib scipy pytest scikit-build-core pybind11 cmake ninja trimesh
 
 SOURCES := $(shell find cpp bindings firmware cmake -type f 2>/dev/null) CMakeLists.txt pyproject.toml
 INSTALL_STAMP := $(BUILD_DIR)/.installed
@@ -31,6 +32,10 @@ $(VENV)/.stamp: Makefile | deps
 	@[ -x $(PY) ] || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q $(PIP_PACKAGES)
+	@# opbasm (the reference PicoBlaze assembler) needs lib2to3, gone in Python 3.13.
+	@if $(PY) -c 'import sys; sys.exit(sys.version_info >= (3, 13))'; then \
+	  sh firmware/picoblaze/tools/install_opbasm.sh $(PY); \
+	else echo "Python >= 3.13: no opbasm, the test firmware.opbasm_matches is skipped"; fi
 	@touch $@
 
 venv: deps $(VENV)/.stamp
@@ -57,6 +62,7 @@ demo: build
 
 bench: build
 	$(PY) benchmarks/bench_dsp.py
+	$(PY) benchmarks/bench_camera.py
 
 clean:
 	rm -rf build out

@@ -9,6 +9,7 @@ pybind11_add_module(_core MODULE
   mapping.cpp
   perception.cpp
   sim.cpp
+  world.cpp
 )
 target_link_libraries(_core PRIVATE pretouch::core)
 target_compile_definitions(_core PRIVATE PRETOUCH_VERSION="${PROJECT_VERSION}")

@@ -10,6 +10,7 @@ void pybind_dsp(py::module_& m);
 void pybind_mapping(py::module_& m);
 void pybind_perception(py::module_& m);
 void pybind_sim(py::module_& m);
+void pybind_world(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "pretouch compiled core (C++17: acoustics, dsp, mapping, perception)";
@@ -24,4 +25,6 @@ PYBIND11_MODULE(_core, m) {
   pybind_perception(perception);
   py::module_ sim = m.def_submodule("sim", "seashell signal-chain simulator");
   pybind_sim(sim);
+  py::module_ world = m.def_submodule("world", "scenes, Embree ray casting, depth camera, gripper");
+  pybind_world(world);
 }
