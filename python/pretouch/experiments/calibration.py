@@ -42,10 +42,10 @@ class SensorCalibration:
     ----------
     kind : str
         "linear" (f = intercept + slope h, for h <= max_distance) or "monotone".
-    intercept : float
-        [Hz] (linear).
-    slope : float
-        [Hz/m] (linear).
+    intercept : float or None
+        [Hz] (linear model only).
+    slope : float or None
+        [Hz/m] (linear model only).
     knots_distance, knots_frequency : list of float
         Monotone model's knots [m], [Hz], frequency strictly increasing.
     max_distance : float
@@ -68,8 +68,8 @@ class SensorCalibration:
     threshold_distance: float
     check_distance: float
     threshold_below_check_minimum: bool
-    intercept: float = math.nan
-    slope: float = math.nan
+    intercept: float | None = None
+    slope: float | None = None
     knots_distance: list = field(default_factory=list)
     knots_frequency: list = field(default_factory=list)
     residual_std: float = math.nan
