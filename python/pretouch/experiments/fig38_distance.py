@@ -69,6 +69,7 @@ def run(output, n_readings: int = 1000, seed: int = 3, sensor: SensorModel | Non
     ax.plot(mm, monotone.frequency(mm * 1e-3), "b--", lw=1, label="monotone model")
     ax.plot(mm, [sensor.resonance_frequency(h) for h in DISTANCES], "k:", label="cavity f0 (acoustics)")
     ax.axhline(linear.threshold, color="m", lw=1, label=f"threshold {linear.threshold:.0f} Hz (Q1 at 3 mm)")
+    ax.set_xticks(mm, [f"{v:.0f}" for v in mm])
     ax.set_xlabel("object distance [mm]")
     ax.set_ylabel("estimated resonance frequency [Hz]")
     ax.set_title(f"Fig. 3.8 (simulated): {n_readings} readings per distance")

@@ -32,6 +32,11 @@ def write_report(output, timings: dict | None = None) -> Path:
             b, tc = r["best"], r["thesis_cell"] or {}
             lines.append(f"| {key} | {b['n']} | {b['nfft']} | {b['reading_rate_hz']:.1f} | {b['cnr']:.2f} | "
                          f"{b['fom']:.1f} | {tc.get('fom', float('nan')):.1f} | N=2048, NFFT=1024, FOM ~11, F ~20 Hz |")
+        if any((r["best"]["n"], r["best"]["nfft"]) != (2048, 1024) for r in f36.values()):
+            lines += ["", "**Not reproduced: the best cell.** In our chain the CNR falls only slowly as N "
+                      "shrinks (the Welch average keeps 4 segments at any N), so sqrt(F) wins and the best "
+                      "FOM sits at a short reading; our CNR is also higher than the thesis's (its FOM of 11 "
+                      "implies CNR 2.4 at 21.5 readings/s), so our FOM values are larger."]
         lines += ["", "![Fig 3.6](fig36_fom_grid_band_1.5.png) ![Fig 3.6](fig36_fom_grid_none.png)", ""]
     f37 = _load(out, "fig37.json")
     if f37:
@@ -57,7 +62,13 @@ def write_report(output, timings: dict | None = None) -> Path:
                   "", "| distance [mm] | " + " | ".join(s) + " |", "|---|" + "---|" * len(s),
                   "| median [Hz] | " + " | ".join(f"{v['median']:.0f}" for v in s.values()) + " |",
                   "| std [Hz] | " + " | ".join(f"{v['std']:.0f}" for v in s.values()) + " |",
-                  "", f"{f38['n_readings']} readings per distance, condition {f38['condition']}.", "",
+                  "", f"{f38['n_readings']} readings per distance, condition {f38['condition']}."]
+        if not f38["threshold_below_min_at_4mm"]:
+            lines += ["", "**Not reproduced: the threshold's separation.** Our readings spread about "
+                      f"{s['4']['std']:.0f} Hz (std) at each distance while the medians at 3 and 4 mm are "
+                      f"{s['4']['median'] - s['3']['median']:.0f} Hz apart, so the lower quartile at 3 mm is not "
+                      "below every reading at 4 mm."]
+        lines += ["",
                   "![Fig 3.8](fig38_distance.png)", ""]
     f39 = _load(out, "fig39.json")
     if f39:

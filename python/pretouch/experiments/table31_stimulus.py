@@ -84,6 +84,8 @@ def _figures(out, conds, data, sensor, seed):
         ax.boxplot([r.frequency for r in by_d.values()], positions=np.array(list(by_d)) * 1e3,
                    widths=0.5, flierprops={"marker": "+", "markersize": 3})
         ax.set_title(f"Fig. 3.12: {conds[key].waveform} {conds[key].level_db} dB/Hz", fontsize=9)
+        pos = np.array(list(by_d)) * 1e3
+        ax.set_xticks(pos, [f"{v:.0f}" for v in pos])
         ax.set_xlabel("distance [mm]")
     axes[0][0].set_ylabel("reading [Hz]")
     fig.tight_layout()
