@@ -105,6 +105,11 @@ def write_report(output, timings: dict | None = None) -> Path:
                           "1.40: its 6-12 kHz content, amplified by the cavity, already stands above the 8-bit ADC's "
                           "floor. The thesis's room must have been much quieter in that band than an NC-30 curve (or "
                           "its chain noisier); nothing here was tuned to match it."]
+        sweep = t31.get("room_sensitivity_no_stimulus") or []
+        if sweep:
+            lines += ["", "Ablation, no stimulus, other rooms (NC-N = the NC-30 curve shifted by N - 30 dB):", "",
+                      "| room | CNR | SNR [dB] |", "|---|---|---|"]
+            lines += [f"| NC-{r['nc']:.0f} | {r['cnr']:.2f} | {r['snr_db']:.2f} |" for r in sweep]
         lines += ["", f"{t31['n_readings']} readings per distance, 10 distances per condition; band-limited "
                   f"stimulus: {t31['band_limited_stimulus']}.", "",
                   "![Fig 3.11](fig311_spectra.png) ![Fig 3.12](fig312_models.png)", ""]

@@ -12,10 +12,25 @@ from .common import (DISTANCES, TABLE31, Progress, collect, conditions, ensure_d
                      readings_table, write_csv, write_json)
 
 
+def room_sensitivity(nc_values, n_readings: int, sensor: SensorModel, seed: int, workers: int) -> list:
+    """The no-stimulus row for quieter and louder rooms (NC ratings): how the thesis's
+    0.90 / 1.40 dB depends on the room's 6-12 kHz level. An ablation, not a fit."""
+    from ..sim import QuietRoom
+
+    rows = []
+    for i, nc in enumerate(nc_values):
+        by_d = collect([QuietRoom(nc=float(nc))], DISTANCES, n_readings, sensor, seed=seed + 50 + i,
+                       workers=workers)
+        d, f, s = readings_table(by_d)
+        rows.append({"nc": float(nc), "cnr": cnr(d, f), "snr_db": float(np.mean(s))})
+    return rows
+
+
 def run(output, n_readings: int = 1000, seed: int = 5, sensor: SensorModel | None = None,
-        progress=None, workers: int = 2, figures: bool = True) -> dict:
+        progress=None, workers: int = 2, figures: bool = True, room_nc=(0, 10, 20, 30, 40)) -> dict:
     """Runs the experiment; writes table31.csv, table31.json and (``figures``)
-    fig311_spectra.png, fig312_models.png into ``output``."""
+    fig311_spectra.png, fig312_models.png into ``output``. ``room_nc``: NC ratings of the
+    no-stimulus ablation (200 readings each; empty to skip)."""
     progress = progress or Progress()
     out = ensure_dir(output)
     sensor = sensor or SensorModel()
@@ -51,7 +66,12 @@ def run(output, n_readings: int = 1000, seed: int = 5, sensor: SensorModel | Non
             "corr_ours_vs_thesis_cnr": float(np.corrcoef(ours_c, th_c)[0, 1]),
             "corr_ours_vs_thesis_snr": float(np.corrcoef(ours_s, th_s)[0, 1]),
         }
-    result = {"n_readings": n_readings, "rows": rows, "findings": findings, **info}
+    sweep = []
+    if room_nc:
+        progress(f"Table 3.1 ablation: no stimulus in rooms NC {list(room_nc)}")
+        sweep = room_sensitivity(room_nc, min(200, n_readings), sensor, seed, workers)
+    result = {"n_readings": n_readings, "rows": rows, "findings": findings,
+              "room_sensitivity_no_stimulus": sweep, **info}
     write_json(out / "table31.json", result)
     write_csv(out / "table31.csv", list(rows[0]), [list(r.values()) for r in rows])
     if figures:
