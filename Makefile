@@ -15,10 +15,11 @@ APT_PACKAGES := g++ make pkg-config python3-dev python3-venv \
   gcc-avr avr-libc binutils-avr simavr libsimavr-dev
 PIP_PACKAGES := numpy matplotlib scipy pytest scikit-build-core pybind11 cmake ninja trimesh
 
-SOURCES := $(shell find cpp bindings firmware cmake -type f 2>/dev/null) CMakeLists.txt pyproject.toml
+SOURCES := $(shell find cpp bindings firmware cmake tests/cpp tests/firmware -type f 2>/dev/null) \
+  CMakeLists.txt tests/CMakeLists.txt pyproject.toml
 INSTALL_STAMP := $(BUILD_DIR)/.installed
 
-.PHONY: deps venv build test test-cpp test-python demo bench clean
+.PHONY: deps venv build test test-cpp test-python demo reproduce bench clean
 .DEFAULT_GOAL := test
 
 deps:
@@ -60,9 +61,13 @@ test: test-cpp test-python
 demo: build
 	$(PY) -m pretouch demo --output $(DEMO_DIR)
 
+reproduce: build
+	$(PY) -m pretouch reproduce ch3 --output out/ch3
+
 bench: build
 	$(PY) benchmarks/bench_dsp.py
 	$(PY) benchmarks/bench_camera.py
+	$(PY) benchmarks/bench_table31.py
 
 clean:
 	rm -rf build out

@@ -8,8 +8,9 @@
    spectra of one reading (cf. Fig. 3.7).
 3. The peak-estimator study that chose the pipeline's default.
 
-The signal chain here is idealized (no amplifier, AGC or 8-bit ADC); the full simulator
-is :mod:`pretouch.sim` once it lands.
+The signal chain here is idealized (the bare pipe, no amplifier, AGC or 8-bit ADC) so that
+each reading can be checked against |H(f, h)|; the calibrated simulator with the whole
+chain is :mod:`pretouch.sim`, and ``make reproduce`` runs thesis chapter 3 with it.
 """
 
 from __future__ import annotations
