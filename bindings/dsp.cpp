@@ -178,6 +178,9 @@ void pybind_dsp(py::module_& m) {
       "refine_peak",
       [](double left, double centre, double right, const std::string& scale,
          const std::string& estimator, double jacobsen_k) {
+        pretouch::require_finite("left", left);
+        pretouch::require_finite("centre", centre);
+        pretouch::require_finite("right", right);
         return refine_peak(left, centre, right, parse_scale(scale), parse_peak_estimator(estimator),
                            jacobsen_k);
       },
@@ -280,6 +283,11 @@ void pybind_dsp(py::module_& m) {
             pretouch::require_finite("start_time", start_time);
             const SeashellConfig& c = e.config();
             const std::size_t n = c.samples_per_reading;
+            if (static_cast<std::size_t>(s.size()) < n) {
+              const std::string rule = "at least samples_per_reading = " + std::to_string(n) +
+                                       " samples long for one reading";
+              fail_argument("sensing", rule.c_str(), s.size());
+            }
             const std::size_t count = static_cast<std::size_t>(s.size()) / n;
             const auto bins = static_cast<py::ssize_t>(e.n_frequencies());
             const auto rows = static_cast<py::ssize_t>(return_spectra ? count : 0);

@@ -5,7 +5,8 @@ import pytest
 import scipy_reference
 
 from pretouch.acoustics import Pipe
-from pretouch.dsp import (Readings, SeashellConfig, SeashellEstimator, process, process_wav, snr)
+from pretouch.dsp import (Readings, SeashellConfig, SeashellEstimator, process, process_wav, refine_peak,
+                          snr)
 from pretouch.io import write_wav
 
 
@@ -88,6 +89,12 @@ def test_bad_input_raises_and_keeps_state(rng):
     with pytest.raises(ValueError, match="real numeric dtype"):
         est.push(np.array(["x"] * 4), np.zeros(4))
     assert est.pending == 1000 and est.samples_seen == 1000
+    with pytest.raises(ValueError, match="sensing must be at least samples_per_reading"):
+        process(np.zeros(100), np.zeros(100))
+    with pytest.raises(ValueError, match="sensing must be at least"):
+        process([], [])
+    with pytest.raises(ValueError, match="left must be finite"):
+        refine_peak(np.nan, 1.0, 0.5)
 
 
 @pytest.mark.parametrize("changes, message", [

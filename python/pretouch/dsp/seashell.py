@@ -284,6 +284,11 @@ def process(sensing, reference, config: SeashellConfig | None = None, start_time
     Returns
     -------
     Readings
+
+    Raises
+    ------
+    ValueError
+        Channels shorter than one reading, of unequal length, non-finite or non-real.
     """
     est = SeashellEstimator(config)
     d = est._native.process(sensing, reference, float(start_time), bool(return_spectra))
