@@ -174,3 +174,12 @@ def test_cnr_of_a_short_run_improves_with_stimulus():
         f_band.append(b.frequency)
     d = np.concatenate(d)
     assert cnr(d, np.concatenate(f_band)) > cnr(d, np.concatenate(f_none))
+
+
+def test_source_gain_is_checked_at_construction():
+    from pretouch import sim
+
+    with pytest.raises(ValueError, match="gain must be a real number"):
+        sim.WavSource("/a/path/given/as/the/gain.wav")
+    with pytest.raises(ValueError, match="gain must be finite and >= 0"):
+        sim.WhiteNoise(gain=-1.0)

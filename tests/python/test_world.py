@@ -168,3 +168,10 @@ def test_object_pose_and_look_at():
     cam = np.asarray(look_at([0, 0, 2], [1, 0, 2]))
     np.testing.assert_allclose(cam[:3, 2], [1, 0, 0])
     assert material("foil").optical == "specular"
+
+
+def test_missing_scene_file_is_a_scene_error(tmp_path):
+    from pretouch.world import SceneError, load_scene
+
+    with pytest.raises(SceneError, match="path: cannot read the scene file"):
+        load_scene(tmp_path / "nope.toml")

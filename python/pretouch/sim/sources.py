@@ -58,6 +58,11 @@ class Source:
     #: True: the reference microphone hears the same waveform (a point source).
     coherent = False
 
+    def __post_init__(self) -> None:
+        # Checked at construction so a wrong positional argument (a path given as the
+        # gain) fails where it is written, not at the first render.
+        _checks.non_negative_float("gain", self.gain)
+
     def render(self, n: int, sample_rate: float, seed: int) -> np.ndarray:
         """``n`` samples of pressure [Pa] at ``sample_rate`` [Hz] for ``seed``."""
         n = _checks.positive_int("n", n, minimum=0)

@@ -304,11 +304,14 @@ def load_scene(path: str | Path) -> Scene:
     Raises
     ------
     SceneError
-        On a TOML syntax error (with its line) or an invalid field (named).
+        A missing or unreadable file, a TOML syntax error (with its line) or an invalid
+        field (named).
     """
     path = Path(path)
     try:
         data = tomllib.loads(path.read_text())
+    except OSError as e:
+        raise SceneError(f"path: cannot read the scene file {str(path)!r}: {e.strerror}") from None
     except tomllib.TOMLDecodeError as e:
         raise SceneError(f"{path}: not valid TOML: {e}") from None
     return parse_scene(data, path.parent)
