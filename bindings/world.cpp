@@ -1,5 +1,5 @@
 // Bindings of pretouch/world: meshes, materials, the Embree scene, the depth camera and
-// the gripper. Poses cross as (4, 4) float64 homogeneous matrices (frame -> world).
+// the gripper and its sensors. Poses cross as (4, 4) float64 homogeneous matrices (frame -> world).
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -11,6 +11,7 @@
 #include "pretouch/common/check.hpp"
 #include "pretouch/world/camera.hpp"
 #include "pretouch/world/gripper.hpp"
+#include "pretouch/world/sensors.hpp"
 #include "pretouch/world/world.hpp"
 
 namespace py = pybind11;
@@ -413,4 +414,143 @@ void pybind_world(py::module_& m) {
       py::arg("pregrasp_distance") = 0.10, py::arg("effort") = 25.0, py::arg("torsion_radius") = 0.005,
       py::arg("shoulder") = std::vector<double>{-0.6, -0.188, 0.95}, py::arg("max_reach") = 0.82,
       py::arg("min_reach") = 0.25);
+
+  // Fingertip sensors (sensors.hpp). Results cross as dicts of plain values; the time
+  // sampling and the motions live in python/pretouch/world/sensors.py.
+  auto geometry_out = [](const SeashellGeometry& g) {
+    py::dict d;
+    d["origin"] = std::vector<double>{g.origin.x(), g.origin.y(), g.origin.z()};
+    d["direction"] = std::vector<double>{g.direction.x(), g.direction.y(), g.direction.z()};
+    d["distance_mean"] = g.distance_mean;
+    d["distance_min"] = g.distance_min;
+    d["distance_center"] = g.distance_center;
+    d["hit_fraction"] = g.hit_fraction;
+    d["object"] = g.object;
+    d["part"] = g.part;
+    d["obstacle_radius"] = g.obstacle_radius;
+    d["absorption"] = g.absorption;
+    d["porosity"] = g.porosity;
+    return d;
+  };
+  auto seashell_params = [](double pipe_radius, int disk_rings, int rays_per_ring, int extent_rings,
+                            double extent_max_radius, double extent_tolerance, double max_range, double back_offset) {
+    SeashellParams p;
+    p.pipe_radius = pipe_radius;
+    p.disk_rings = disk_rings;
+    p.rays_per_ring = rays_per_ring;
+    p.extent_rings = extent_rings;
+    p.extent_max_radius = extent_max_radius;
+    p.extent_tolerance = extent_tolerance;
+    p.max_range = max_range;
+    p.back_offset = back_offset;
+    p.validate();
+    return p;
+  };
+  const SeashellParams sp;
+  m.def(
+      "seashell_geometry",
+      [=](const World& w, const Gripper& g, const py::handle& wrist, double opening, bool left, double pipe_radius,
+          int disk_rings, int rays_per_ring, int extent_rings, double extent_max_radius, double extent_tolerance,
+          double max_range, double back_offset) {
+        const SeashellParams p = seashell_params(pipe_radius, disk_rings, rays_per_ring, extent_rings,
+                                                 extent_max_radius, extent_tolerance, max_range, back_offset);
+        return geometry_out(seashell_geometry(w, g, pose_arg(wrist, "wrist"), opening, left, p));
+      },
+      py::arg("world"), py::arg("gripper"), py::arg("wrist"), py::arg("opening"), py::arg("left"),
+      py::arg("pipe_radius") = sp.pipe_radius, py::arg("disk_rings") = sp.disk_rings,
+      py::arg("rays_per_ring") = sp.rays_per_ring, py::arg("extent_rings") = sp.extent_rings,
+      py::arg("extent_max_radius") = sp.extent_max_radius, py::arg("extent_tolerance") = sp.extent_tolerance,
+      py::arg("max_range") = sp.max_range, py::arg("back_offset") = sp.back_offset);
+  m.def(
+      "seashell_geometry_at",
+      [=](const World& w, const py::handle& origin, const py::handle& direction, double pipe_radius, int disk_rings,
+          int rays_per_ring, int extent_rings, double extent_max_radius, double extent_tolerance, double max_range,
+          double back_offset) {
+        const SeashellParams p = seashell_params(pipe_radius, disk_rings, rays_per_ring, extent_rings,
+                                                 extent_max_radius, extent_tolerance, max_range, back_offset);
+        return geometry_out(seashell_geometry(w, vec3_arg(origin, "origin"), vec3_arg(direction, "direction"), p));
+      },
+      py::arg("world"), py::arg("origin"), py::arg("direction"), py::arg("pipe_radius") = sp.pipe_radius,
+      py::arg("disk_rings") = sp.disk_rings, py::arg("rays_per_ring") = sp.rays_per_ring,
+      py::arg("extent_rings") = sp.extent_rings, py::arg("extent_max_radius") = sp.extent_max_radius,
+      py::arg("extent_tolerance") = sp.extent_tolerance, py::arg("max_range") = sp.max_range,
+      py::arg("back_offset") = sp.back_offset);
+
+  const BeamParams bp;
+  m.def(
+      "ir_beams",
+      [](const World& w, const Gripper& g, const py::handle& wrist, double opening, const py::handle& x, double z,
+         double transparent_transmission, double clear_byte, double dark_byte, double broken_threshold) {
+        BeamParams p;
+        DoubleArray xa = vector_arg(x, "beam_x");
+        if (xa.size() != 4) throw std::invalid_argument("beam_x must have 4 elements, got " + std::to_string(xa.size()));
+        for (std::size_t i = 0; i < 4; ++i) p.x[i] = xa.data()[i];
+        p.z = z;
+        p.transparent_transmission = transparent_transmission;
+        p.clear_byte = clear_byte;
+        p.dark_byte = dark_byte;
+        p.broken_threshold = broken_threshold;
+        const std::array<BeamReading, 4> r = ir_beams(w, g, pose_arg(wrist, "wrist"), opening, p);
+        py::array_t<double> transmission(4);
+        py::array_t<std::int32_t> byte(4), surfaces(4), object(4);
+        py::array_t<bool> broken(4);
+        for (std::size_t i = 0; i < 4; ++i) {
+          transmission.mutable_data()[i] = r[i].transmission;
+          byte.mutable_data()[i] = r[i].byte;
+          surfaces.mutable_data()[i] = r[i].surfaces;
+          object.mutable_data()[i] = r[i].object;
+          broken.mutable_data()[i] = r[i].broken;
+        }
+        py::dict d;
+        d["transmission"] = transmission;
+        d["byte"] = byte;
+        d["broken"] = broken;
+        d["surfaces"] = surfaces;
+        d["object"] = object;
+        return d;
+      },
+      py::arg("world"), py::arg("gripper"), py::arg("wrist"), py::arg("opening"),
+      py::arg("beam_x") = std::vector<double>(bp.x.begin(), bp.x.end()), py::arg("beam_z") = bp.z,
+      py::arg("transparent_transmission") = bp.transparent_transmission, py::arg("clear_byte") = bp.clear_byte,
+      py::arg("dark_byte") = bp.dark_byte, py::arg("broken_threshold") = bp.broken_threshold);
+
+  const PressureParams pp;
+  m.def(
+      "pad_pressure",
+      [](const World& w, const Gripper& g, const py::handle& wrist, double opening, bool left, int elements_x,
+         int elements_z, double back_offset) {
+        PressureParams p;
+        p.elements_x = elements_x;
+        p.elements_z = elements_z;
+        p.back_offset = back_offset;
+        const PadPressure r = pad_pressure(w, g, pose_arg(wrist, "wrist"), opening, left, p);
+        py::array_t<double> el({py::ssize_t(elements_x), py::ssize_t(elements_z)});
+        std::copy(r.elements.begin(), r.elements.end(), el.mutable_data());
+        py::dict d;
+        d["elements"] = el;
+        d["total"] = r.total;
+        d["penetration"] = r.penetration;
+        d["crushed"] = r.crushed;
+        d["object"] = r.object;
+        d["part"] = r.part;
+        return d;
+      },
+      py::arg("world"), py::arg("gripper"), py::arg("wrist"), py::arg("opening"), py::arg("left"),
+      py::arg("elements_x") = pp.elements_x, py::arg("elements_z") = pp.elements_z,
+      py::arg("back_offset") = pp.back_offset);
+
+  m.def(
+      "high_pass",
+      [](const py::handle& x, double tau, double dt) {
+        DoubleArray a = vector_arg(x, "x");
+        HighPass hp(tau, dt);
+        std::vector<double> in(a.data(), a.data() + a.size());
+        for (std::size_t i = 0; i < in.size(); ++i)
+          if (!std::isfinite(in[i])) throw std::invalid_argument("x must be finite, x[" + std::to_string(i) + "] is not");
+        const std::vector<double> y = hp.filter(in);
+        py::array_t<double> out(py::ssize_t(y.size()));
+        std::copy(y.begin(), y.end(), out.mutable_data());
+        return out;
+      },
+      py::arg("x"), py::arg("tau"), py::arg("dt"));
 }

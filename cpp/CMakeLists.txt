@@ -20,6 +20,7 @@ add_library(pretouch_core STATIC
   src/world/world.cpp
   src/world/camera.cpp
   src/world/gripper.cpp
+  src/world/sensors.cpp
 )
 add_library(pretouch::core ALIAS pretouch_core)
 target_include_directories(pretouch_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

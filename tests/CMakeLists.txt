@@ -19,4 +19,4 @@ pretouch_add_gtest(test_perception cpp/test_cloud_io.cpp)
 target_link_libraries(test_mapping PRIVATE pretouch_octomap)
 target_link_libraries(test_perception PRIVATE pcl_common pcl_io)
 pretouch_add_gtest(test_world cpp/test_world_mesh.cpp cpp/test_world_camera.cpp
-                   cpp/test_world_gripper.cpp)
+                   cpp/test_world_gripper.cpp cpp/test_world_sensors.cpp)
