@@ -1,0 +1,731 @@
+"""Sensors carried by the gripper, and the motions that read them (issue 5, section 3).
+
+Three sensors, each sampled at its own rate along a motion:
+
+- :class:`SeashellSensor` -- the seashell pretouch sensor at the left fingertip. The C++ core
+  casts rays over the pipe opening's 2.5 mm disk (:func:`seashell_geometry`); the distance
+  track then drives a pluggable *reading model* that turns distance [m] into readings at
+  the DSP's rate (21.5 Hz): :class:`PipeAudioModel` (seeded white noise through
+  ``Pipe().transfer_function`` and the project's DSP, as ``pretouch.demo`` does) or, when
+  :mod:`pretouch.sim` is installed, :class:`SimChainModel` (the full signal chain).
+  ``detected = frequency < threshold`` (thesis 9,500 Hz; ``preset("deployed")`` 8,650 Hz).
+- :class:`BeamSensor` -- the IR beam sensor's four beams across the finger gap at 500 Hz.
+- :class:`PressureSensor` -- the PR2 fingertip pressure pads (15 pad elements each), raw
+  and high-passed, at 24.4 Hz; contact = raw > 0.4 N or high-passed > 0.05 N (thesis 4.1).
+
+Motions (:func:`approach`, :func:`close`, :func:`move_to`) return a :class:`Motion`: the
+trajectory and every sensor's time-stamped log as numpy arrays, and why it stopped. The
+world is static and each motion is planned in advance (constant speed), so the sensors are
+simulated along the whole planned path and the motion is cut at the first sample that
+meets a stop condition; samples after it are dropped, so the result is what a causal
+controller would have seen. Same seed, same motion. SI units throughout; every constant is
+in docs/world.md.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .. import _checks
+from .._core import world as _w
+from ..acoustics import Pipe
+from ..dsp import SeashellConfig, SeashellEstimator
+
+#: The thesis's detection threshold (lower quartile of the readings at 3 mm) [Hz].
+THESIS_THRESHOLD = 9500.0
+#: The deployed code's threshold [Hz] (facts.md section 3).
+DEPLOYED_THRESHOLD = 8650.0
+#: Deployed probing: 0.2 mm per reading [m] and give up after 19 s (facts.md section 3).
+DEPLOYED_STEP_PER_READING = 0.2e-3
+DEPLOYED_GIVE_UP = 19.0
+#: Wrist-frame x of the IR beams, channels 1-4 [m] (assumed, sensors.hpp).
+BEAM_X = (0.180, 0.170, 0.160, 0.150)
+
+STOP_REASONS = ("seashell", "beam", "pressure", "force_limit", "position_limit", "collision", "distance", "time")
+
+
+def _rng(seed: int, *stream: int) -> np.random.Generator:
+    """Independent, reproducible streams per (seed, sensor, ...)."""
+    return np.random.default_rng([int(seed), *stream])
+
+
+def _unit(name: str, v) -> np.ndarray:
+    a = _checks.real_array(name, v, ndim=1)
+    if a.size != 3 or not np.linalg.norm(a) > 0:
+        raise ValueError(f"{name} must be a non-zero 3-vector, got {v!r}")
+    return a / np.linalg.norm(a)
+
+
+def _pose(name: str, v) -> np.ndarray:
+    a = np.asarray(v, dtype=float)
+    if a.shape != (4, 4) or not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be a finite (4, 4) pose, got shape {a.shape}")
+    return a
+
+
+# ----------------------------------------------------------------------------- geometry
+
+def seashell_geometry(world, wrist, opening: float, left: bool = True, gripper=None, **params) -> dict:
+    """What the pipe opening on a fingertip sees.
+
+    Parameters
+    ----------
+    world : World
+    wrist : ndarray, shape (4, 4)
+        Wrist frame -> world.
+    opening : float
+        Pad separation [m], in [0, 0.09].
+    left : bool
+        The left (+y) fingertip, looking along -y of the wrist; else the right one.
+    **params
+        ``pipe_radius`` [m] (2.5e-3), ``disk_rings`` (2), ``rays_per_ring`` (8),
+        ``extent_rings`` (5), ``extent_max_radius`` [m] (0.025), ``extent_tolerance`` [m]
+        (3e-3), ``max_range`` [m] (0.05), ``back_offset`` [m] (0.01).
+
+    Returns
+    -------
+    dict
+        ``distance_mean``, ``distance_min``, ``distance_center`` [m] (signed, inf when
+        nothing within max_range), ``hit_fraction``, ``object``, ``part``,
+        ``obstacle_radius`` [m] (inf: larger than 25 mm), ``absorption``, ``porosity``,
+        ``origin``, ``direction``.
+
+    Examples
+    --------
+    >>> from pretouch.world import parse_scene
+    >>> from pretouch.world.gripper import grasp_pose
+    >>> world = parse_scene({"objects": [{"kind": "paper_box", "position": [0.0, 0.0]}]}).build_world()
+    >>> wrist = grasp_pose([0.0, 0.0, 0.78], [1, 0, 0], [0, 1, 0])  # pads at y = +-0.034: 4 mm off
+    >>> round(seashell_geometry(world, wrist, 0.068)["distance_mean"], 6)
+    0.004
+    """
+    return _w.seashell_geometry(world, gripper or _w.Gripper(), _pose("wrist", wrist), opening, left, **params)
+
+
+# ----------------------------------------------------------------------------- reading models
+
+@dataclass
+class PipeAudioModel:
+    """Seashell readings from the closed-open pipe model and the project's DSP.
+
+    Each reading block of ``samples_per_reading`` samples: seeded white noise (the
+    thesis's stimulus is band-limited white noise) filtered by
+    ``Pipe.transfer_function(f, h, obstacle_radius, extra_attenuation)`` at the block's
+    mean distance h (quasi-static: the distance moves 0.2 mm per block at the deployed
+    probing speed), plus microphone self-noise on both channels, read by
+    :class:`pretouch.dsp.SeashellEstimator`. The signal chain is idealized (no amplifier,
+    AGC or ADC); :class:`SimChainModel` has them.
+
+    Parameters
+    ----------
+    pipe : Pipe, optional
+        The cavity (``Pipe()``: 5 mm long, 2.5 mm radius, 13.1 kHz in free space).
+    config : SeashellConfig, optional
+        The DSP (thesis values, band widened to 6-14 kHz because this bare pipe resonates
+        above the thesis's 12 kHz far from objects, as in ``pretouch.demo``).
+    noise_rms : float
+        Microphone self-noise relative to the stimulus RMS (0.02: 34 dB below, as the demo).
+    warmup : int
+        Samples filtered before each block and dropped [samples], so that the cavity's
+        ringing (Q ~ 30, a few ms) is settled: 1024 (23 ms at 44.1 kHz).
+    min_gap : float
+        Gaps below this read as this [m] (the pipe model needs h > 0; a pressed surface
+        closes the pipe): 5e-5.
+    """
+
+    pipe: Pipe = field(default_factory=Pipe)
+    config: SeashellConfig = field(default_factory=lambda: SeashellConfig(band=(6000.0, 14000.0)))
+    noise_rms: float = 0.02
+    warmup: int = 1024
+    min_gap: float = 5e-5
+
+    name = "pipe"
+
+    def __post_init__(self) -> None:
+        _checks.non_negative_float("noise_rms", self.noise_rms)
+        _checks.positive_int("warmup", self.warmup, minimum=0)
+        _checks.positive_float("min_gap", self.min_gap)
+        if not isinstance(self.config, SeashellConfig):
+            raise ValueError(f"config must be a SeashellConfig, got {type(self.config).__name__}")
+
+    @property
+    def sample_rate(self) -> float:
+        """Audio samples per second [Hz]."""
+        return self.config.sample_rate
+
+    @property
+    def samples_per_reading(self) -> int:
+        """Samples per reading (2048: 21.5 readings/s)."""
+        return self.config.samples_per_reading
+
+    def extra_attenuation(self, distance: float, absorption: float, hit_fraction: float) -> float:
+        """Loss the facing surface adds to the pipe [Np/m].
+
+        A surface of energy absorption ``absorption`` reflects ``sqrt(1 - absorption)`` of
+        the pressure back into the pipe on each round trip of 2 L_eff (hence
+        ``-ln(1 - absorption) / (4 L_eff)``), in proportion to the covered share of the
+        opening, and only while it is in the opening's near field (weight exp(-h / a)).
+        """
+        if not math.isfinite(distance) or absorption <= 0.0 or hit_fraction <= 0.0:
+            return 0.0
+        a = min(absorption, 0.999)
+        length = float(self.pipe.effective_length(distance))
+        return hit_fraction * -math.log(1.0 - a) / (4.0 * length) * math.exp(-distance / self.pipe.radius)
+
+    def __call__(self, distance: np.ndarray, facing: dict, seed: int) -> dict:
+        """Readings over a distance track.
+
+        Parameters
+        ----------
+        distance : ndarray, shape (n,)
+            Gap [m] at each audio sample (inf: nothing in front).
+        facing : dict of ndarray, shape (n,)
+            ``obstacle_radius`` [m], ``absorption``, ``porosity``, ``hit_fraction``.
+        seed : int
+
+        Returns
+        -------
+        dict with ``time`` [s] (block ends), ``frequency`` [Hz], ``snr`` [dB], ``distance``
+        [m] (the block's gap used).
+        """
+        n_block = self.samples_per_reading
+        fs = self.sample_rate
+        count = distance.size // n_block
+        m = 2 ** math.ceil(math.log2(2 * (n_block + self.warmup)))
+        freqs = np.fft.rfftfreq(m, 1.0 / fs)
+        est = SeashellEstimator(self.config)
+        out = {k: np.empty(count) for k in ("time", "frequency", "snr", "distance")}
+        for k in range(count):
+            sl = slice(k * n_block, (k + 1) * n_block)
+            d = distance[sl]
+            finite = np.isfinite(d)
+            h = float(np.mean(d[finite])) if finite.mean() >= 0.5 else math.inf
+            if math.isfinite(h):
+                h = max(h, self.min_gap)
+                centre = sl.start + n_block // 2
+                radius = float(facing["obstacle_radius"][centre])
+                h_tf = self.pipe.transfer_function(
+                    freqs, h, radius if radius > 0 else math.inf,
+                    self.extra_attenuation(h, float(facing["absorption"][centre]),
+                                           float(facing["hit_fraction"][centre])))
+            else:
+                h_tf = self.pipe.transfer_function(freqs)
+            rng = _rng(seed, 1, k)
+            stimulus = rng.standard_normal(n_block + self.warmup)
+            sensing = np.fft.irfft(np.fft.rfft(stimulus, m) * h_tf, m)[self.warmup:self.warmup + n_block]
+            reference = stimulus[self.warmup:]
+            sensing = sensing + self.noise_rms * rng.standard_normal(n_block)
+            reference = reference + self.noise_rms * rng.standard_normal(n_block)
+            r = est.push(sensing, reference)
+            out["time"][k] = (k + 1) * n_block / fs
+            out["frequency"][k] = r.frequency[0]
+            out["snr"][k] = r.snr[0]
+            out["distance"][k] = h
+        return out
+
+
+class SimChainModel:
+    """Seashell readings from :mod:`pretouch.sim`'s full signal chain (issue 3), when installed.
+
+    The distance track drives ``pretouch.sim.simulate`` sample by sample (time-varying h),
+    with the facing part's absorption as the sim's material, a quiet room plus the
+    band-limited stimulus as the ambient sound; its ADC channels go through the DSP.
+
+    Raises
+    ------
+    ImportError
+        When :mod:`pretouch.sim` is not installed.
+    """
+
+    name = "sim"
+
+    def __init__(self, config: SeashellConfig | None = None, stimulus_psd: float = 1e-9) -> None:
+        import pretouch.sim as sim  # noqa: F401  (ImportError: not installed)
+
+        self._sim = sim
+        self.config = SeashellConfig() if config is None else config
+        self.stimulus_psd = _checks.positive_float("stimulus_psd", stimulus_psd)
+        self.sensor = sim.SensorModel()
+
+    @property
+    def sample_rate(self) -> float:
+        return float(self.sensor.sample_rate)
+
+    @property
+    def samples_per_reading(self) -> int:
+        return self.config.samples_per_reading
+
+    def __call__(self, distance: np.ndarray, facing: dict, seed: int) -> dict:
+        sim = self._sim
+        absorption = facing["absorption"][np.isfinite(distance)]
+        material = sim.Material("facing", float(np.median(absorption)) if absorption.size else 0.0)
+        d = np.where(np.isfinite(distance), np.maximum(distance, 5e-5), np.inf)
+        rec = sim.simulate([sim.QuietRoom(), sim.BandLimitedNoise(psd=self.stimulus_psd)], d, n=d.size,
+                           sensor=self.sensor.with_material(material), seed=int(seed))
+        r = rec.readings(self.config)
+        n_block = self.samples_per_reading
+        block = np.array([np.mean(d[k * n_block:(k + 1) * n_block]) for k in range(len(r))])
+        return {"time": np.asarray(r.time, float), "frequency": np.asarray(r.frequency, float),
+                "snr": np.asarray(r.snr, float), "distance": block}
+
+
+def default_model():
+    """:class:`SimChainModel` when :mod:`pretouch.sim` is importable, else :class:`PipeAudioModel`."""
+    try:
+        return SimChainModel()
+    except ImportError:
+        return PipeAudioModel()
+
+
+# ----------------------------------------------------------------------------- sensors
+
+@dataclass
+class SeashellSensor:
+    """The seashell pretouch sensor on a fingertip.
+
+    Parameters
+    ----------
+    model : callable, optional
+        ``model(distance (n,) [m], facing: dict of (n,), seed) -> dict(time [s],
+        frequency [Hz], snr [dB])`` with attributes ``sample_rate`` [Hz] and
+        ``samples_per_reading``; :func:`default_model` when omitted.
+    threshold : float
+        Detected when the frequency is below this [Hz] (thesis 9,500).
+    left : bool
+        On the left fingertip (looking along -y of the wrist), else the right.
+    geometry_per_reading : int
+        Ray casts of the opening per reading block (8: every 0.025 mm at the deployed
+        probing speed); the distance is interpolated linearly between them.
+    geometry : dict
+        Keyword arguments of :func:`seashell_geometry`.
+    """
+
+    model: Callable | None = None
+    threshold: float = THESIS_THRESHOLD
+    left: bool = True
+    geometry_per_reading: int = 8
+    geometry: dict = field(default_factory=dict)
+
+    name = "seashell"
+
+    def __post_init__(self) -> None:
+        if self.model is None:
+            self.model = default_model()
+        if not callable(self.model):
+            raise ValueError(f"model must be callable, got {type(self.model).__name__}")
+        for attr in ("sample_rate", "samples_per_reading"):
+            if not hasattr(self.model, attr):
+                raise ValueError(f"model must have a {attr} attribute")
+        _checks.positive_float("threshold", self.threshold)
+        _checks.positive_int("geometry_per_reading", self.geometry_per_reading)
+
+    @classmethod
+    def preset(cls, name: str, **kwargs) -> "SeashellSensor":
+        """``"thesis"`` (9,500 Hz) or ``"deployed"`` (8,650 Hz)."""
+        thresholds = {"thesis": THESIS_THRESHOLD, "deployed": DEPLOYED_THRESHOLD}
+        if name not in thresholds:
+            raise ValueError(f"name must be one of {sorted(thresholds)}, got {name!r}")
+        return cls(threshold=thresholds[name], **kwargs)
+
+    @property
+    def rate(self) -> float:
+        """Readings per second [Hz] (21.5 for the thesis's DSP)."""
+        return self.model.sample_rate / self.model.samples_per_reading
+
+    def simulate(self, world, gripper, path, duration: float, seed: int) -> dict:
+        n_block = int(self.model.samples_per_reading)
+        fs = float(self.model.sample_rate)
+        n_readings = int(math.floor(duration * self.rate + 1e-9))
+        if n_readings == 0:
+            return {k: np.empty(0) for k in ("time", "frequency", "snr", "detected", "distance",
+                                              "distance_min", "hit_fraction", "obstacle_radius")}
+        n = n_readings * n_block
+        tg = np.arange(n_readings * self.geometry_per_reading + 1) * (n_block / fs / self.geometry_per_reading)
+        keys = ("distance_mean", "distance_min", "hit_fraction", "obstacle_radius", "absorption", "porosity")
+        geo = {k: np.empty(tg.size) for k in keys}
+        for j, t in enumerate(tg):
+            wrist, opening = path(t)
+            g = _w.seashell_geometry(world, gripper, wrist, opening, self.left, **self.geometry)
+            for k in keys:
+                geo[k][j] = g[k]
+        ta = np.arange(n) / fs
+        d = geo["distance_mean"]
+        finite = np.isfinite(d)
+        nearest = np.clip(np.rint(ta / tg[1]).astype(int), 0, tg.size - 1)
+        if finite.sum() >= 2:
+            track = np.interp(ta, tg[finite], d[finite])
+            track[~finite[nearest]] = np.inf
+        else:
+            track = np.where(finite[nearest], d[nearest], np.inf)
+        facing = {k: geo[k][nearest] for k in ("obstacle_radius", "absorption", "porosity", "hit_fraction")}
+        r = self.model(track, facing, seed)
+        # Geometry at each reading's block end, for the log.
+        ends = np.arange(1, n_readings + 1) * self.geometry_per_reading
+        return {"time": np.asarray(r["time"], float), "frequency": np.asarray(r["frequency"], float),
+                "snr": np.asarray(r["snr"], float),
+                "detected": np.asarray(r["frequency"]) < self.threshold,
+                "distance": geo["distance_mean"][ends], "distance_min": geo["distance_min"][ends],
+                "hit_fraction": geo["hit_fraction"][ends], "obstacle_radius": geo["obstacle_radius"][ends]}
+
+
+@dataclass
+class BeamSensor:
+    """The IR beam sensor: four beams from the right pad to the left (thesis 3.5).
+
+    Parameters
+    ----------
+    rate : float
+        Readings per beam per second [Hz]: 500, the PicoBlaze's 2 kHz channel cycle over
+        four channels (the firmware co-simulation, docs/firmware).
+    beam_x : sequence of 4 floats
+        Wrist-frame x of channels 1-4 [m] (:data:`BEAM_X`, assumed).
+    transparent_transmission : float
+        IR power fraction passing each transparent surface (0.9).
+    """
+
+    rate: float = 500.0
+    beam_x: Sequence[float] = BEAM_X
+    transparent_transmission: float = 0.9
+
+    name = "beam"
+
+    def __post_init__(self) -> None:
+        _checks.positive_float("rate", self.rate)
+        if len(self.beam_x) != 4:
+            raise ValueError(f"beam_x must have 4 elements, got {len(self.beam_x)}")
+
+    def read(self, world, gripper, wrist, opening: float) -> dict:
+        """The four beams now: ``broken`` (4,), ``byte`` (4,), ``transmission`` (4,)."""
+        return _w.ir_beams(world, gripper, wrist, opening, beam_x=list(self.beam_x),
+                           transparent_transmission=self.transparent_transmission)
+
+    def simulate(self, world, gripper, path, duration: float, seed: int) -> dict:
+        t = np.arange(1, int(math.floor(duration * self.rate + 1e-9)) + 1) / self.rate
+        broken = np.zeros((t.size, 4), bool)
+        byte = np.zeros((t.size, 4), np.int32)
+        for i, ti in enumerate(t):
+            r = self.read(world, gripper, *path(ti))
+            broken[i], byte[i] = r["broken"], r["byte"]
+        return {"time": t, "broken": broken, "byte": byte, "detected": broken.any(axis=1)}
+
+
+@dataclass
+class PressureSensor:
+    """The PR2 fingertip pressure pads, raw and high-passed (thesis 4.1).
+
+    Parameters
+    ----------
+    rate : float
+        Samples per second [Hz]: 24.4, the PR2 pressure arrays' rate.
+    highpass_cutoff : float
+        First-order high-pass cutoff [Hz]: 5, as the PR2 gripper sensor controller
+        (tau = 1 / (2 pi 5 Hz) = 31.8 ms).
+    raw_threshold : float
+        Contact when either pad's raw force exceeds this [N]: 0.4, the thesis's lowered
+        value (the controller's default is 1.2).
+    highpass_threshold : float
+        ... or its high-passed force exceeds this [N]: 0.05 (default 0.1).
+    noise : float
+        Gaussian noise on each pad's total [N], seeded: 0.005, a tenth of the high-pass
+        threshold, which the thesis set as low as it could without false positives.
+    """
+
+    rate: float = 24.4
+    highpass_cutoff: float = 5.0
+    raw_threshold: float = 0.4
+    highpass_threshold: float = 0.05
+    noise: float = 0.005
+
+    name = "pressure"
+
+    def __post_init__(self) -> None:
+        for n in ("rate", "highpass_cutoff", "raw_threshold", "highpass_threshold"):
+            _checks.positive_float(n, getattr(self, n))
+        _checks.non_negative_float("noise", self.noise)
+
+    @classmethod
+    def preset(cls, name: str, **kwargs) -> "PressureSensor":
+        """``"thesis"`` (lowered thresholds 0.4 N / 0.05 N) or ``"pr2_default"`` (1.2 N / 0.1 N)."""
+        presets = {"thesis": {}, "pr2_default": dict(raw_threshold=1.2, highpass_threshold=0.1)}
+        if name not in presets:
+            raise ValueError(f"name must be one of {sorted(presets)}, got {name!r}")
+        return cls(**{**presets[name], **kwargs})
+
+    @property
+    def tau(self) -> float:
+        """High-pass time constant [s]."""
+        return 1.0 / (2.0 * math.pi * self.highpass_cutoff)
+
+    def simulate(self, world, gripper, path, duration: float, seed: int) -> dict:
+        t = np.arange(1, int(math.floor(duration * self.rate + 1e-9)) + 1) / self.rate
+        raw = np.zeros((t.size, 2))
+        crushed = np.zeros((t.size, 2), bool)
+        penetration = np.zeros((t.size, 2))
+        elements = np.zeros((t.size, 2, 5, 3))
+        for i, ti in enumerate(t):
+            wrist, opening = path(ti)
+            for side, left in enumerate((True, False)):
+                p = _w.pad_pressure(world, gripper, wrist, opening, left)
+                raw[i, side], crushed[i, side] = p["total"], p["crushed"]
+                penetration[i, side], elements[i, side] = p["penetration"], p["elements"]
+        true_force = raw.copy()
+        raw = raw + self.noise * _rng(seed, 3).standard_normal(raw.shape)
+        hp = np.column_stack([_w.high_pass(raw[:, s], self.tau, 1.0 / self.rate) for s in range(2)]) \
+            if t.size else np.zeros((0, 2))
+        detected = (raw > self.raw_threshold).any(axis=1) | (hp > self.highpass_threshold).any(axis=1)
+        return {"time": t, "force": true_force, "raw": raw, "highpass": hp, "elements": elements,
+                "penetration": penetration, "crushed": crushed, "detected": detected}
+
+
+# ----------------------------------------------------------------------------- motions
+
+@dataclass
+class Motion:
+    """A motion's result.
+
+    Attributes
+    ----------
+    time : ndarray, shape (k,)
+        Trajectory sample times [s] (every 1 / trajectory_rate, and the stop).
+    wrist : ndarray, shape (k, 4, 4)
+        Wrist poses (wrist -> world).
+    opening : ndarray, shape (k,)
+        Pad separation [m].
+    stop_reason : str
+        One of :data:`STOP_REASONS`.
+    stop_time : float
+        [s]
+    logs : dict of dict of ndarray
+        Per sensor name, its samples up to the stop, each with a ``time`` [s] column.
+    crushed : bool
+        Whether a pad crushed the object before the stop.
+    """
+
+    time: np.ndarray
+    wrist: np.ndarray
+    opening: np.ndarray
+    stop_reason: str
+    stop_time: float
+    logs: dict
+    crushed: bool = False
+
+    @property
+    def final_wrist(self) -> np.ndarray:
+        return self.wrist[-1]
+
+    @property
+    def final_opening(self) -> float:
+        return float(self.opening[-1])
+
+    @property
+    def travel(self) -> float:
+        """Distance the wrist moved [m]."""
+        return float(np.linalg.norm(self.wrist[-1, :3, 3] - self.wrist[0, :3, 3]))
+
+
+def _sensors(sensors, default) -> list:
+    sensors = list(default() if sensors is None else sensors)
+    names = [getattr(s, "name", None) for s in sensors]
+    for i, s in enumerate(sensors):
+        if not hasattr(s, "simulate") or names[i] not in ("seashell", "beam", "pressure"):
+            raise ValueError(f"sensors[{i}] must be a SeashellSensor, BeamSensor or PressureSensor")
+    if len(set(names)) != len(names):
+        raise ValueError(f"sensors must hold one sensor of each kind, got {names}")
+    return sensors
+
+
+def _run(world, gripper, path, duration, sensors, stop_on, seed, trajectory_rate, extra_stops) -> Motion:
+    stop_on = tuple(stop_on)
+    for s in stop_on:
+        if s not in ("seashell", "beam", "pressure"):
+            raise ValueError(f"stop_on must name sensors among ('seashell', 'beam', 'pressure'), got {s!r}")
+    names = [s.name for s in sensors]
+    for s in stop_on:
+        if s not in names:
+            raise ValueError(f"stop_on names {s!r} but sensors has no {s} sensor")
+    logs = {s.name: s.simulate(world, gripper, path, duration, seed) for s in sensors}
+    # Candidate stops: (time, priority, reason). Ties break by the order listed.
+    candidates = [(duration, 9, extra_stops[0])]
+    for name in stop_on:
+        hit = np.flatnonzero(logs[name]["detected"])
+        if hit.size:
+            candidates.append((float(logs[name]["time"][hit[0]]), 0, name))
+    for t, reason in extra_stops[1:]:
+        if t is not None:
+            candidates.append((t, 1, reason))
+    stop_time, _, reason = min(candidates)
+    for log in logs.values():
+        keep = log["time"] <= stop_time + 1e-12
+        for k in list(log):
+            log[k] = log[k][keep]
+    crushed = bool("pressure" in logs and logs["pressure"]["crushed"].any())
+    tt = np.arange(0.0, stop_time, 1.0 / trajectory_rate)
+    tt = np.append(tt, stop_time)
+    poses = [path(t) for t in tt]
+    return Motion(tt, np.array([p[0] for p in poses]), np.array([p[1] for p in poses]), reason, stop_time,
+                  logs, crushed)
+
+
+def _first_collision(world, gripper, path, duration, step_time) -> float | None:
+    for t in np.arange(0.0, duration + 1e-12, step_time):
+        wrist, opening = path(t)
+        if gripper.collision(world, wrist, opening) is not None:
+            return float(t)
+    return None
+
+
+def move_to(world, wrist, opening: float = 0.09, gripper=None, shoulder=(-0.6, -0.188, 0.95),
+            max_reach: float = 0.82, min_reach: float = 0.25) -> dict:
+    """Checks a target pose: reachable (the arm model of :func:`pretouch.world.grasp`) and
+    collision-free; the free-floating gripper is then simply there.
+
+    Parameters
+    ----------
+    wrist : ndarray, shape (4, 4)
+    opening : float
+        Pad separation [m].
+
+    Returns
+    -------
+    dict with ``ok`` (bool), ``reason`` ("" when ok), ``wrist``, ``opening``.
+    """
+    gripper = gripper or _w.Gripper()
+    wrist = _pose("wrist", wrist)
+    p = wrist[:3, 3]
+    reach = float(np.linalg.norm(p - np.asarray(shoulder, float)))
+    if not (min_reach <= reach <= max_reach):
+        return {"ok": False, "reason": f"unreachable: wrist {reach:.3f} m from the shoulder "
+                f"(reach {min_reach}-{max_reach} m)", "wrist": wrist, "opening": opening}
+    c = gripper.collision(world, wrist, opening)
+    if c is not None:
+        return {"ok": False, "reason": f"collision: {c[0]} with object {c[1]}", "wrist": wrist, "opening": opening}
+    return {"ok": True, "reason": "", "wrist": wrist, "opening": opening}
+
+
+def approach(world, wrist, direction, *, speed: float | None = None, max_distance: float | None = None,
+             max_time: float = DEPLOYED_GIVE_UP, opening: float = 0.09, sensors=None,
+             stop_on: Sequence[str] = ("seashell",), seed: int = 0, gripper=None,
+             trajectory_rate: float = 100.0, check_collision: bool = True) -> Motion:
+    """Moves the wrist along ``direction`` at constant speed while the sensors report.
+
+    Parameters
+    ----------
+    wrist : ndarray, shape (4, 4)
+        Start pose (wrist -> world).
+    direction : array_like, shape (3,)
+        World direction of travel (normalized here).
+    speed : float, optional
+        [m/s]; the deployed 0.2 mm per seashell reading (4.3 mm/s at 21.5 Hz) by default.
+    max_distance : float, optional
+        Travel limit [m] (stop reason "distance").
+    max_time : float
+        Give up after this [s] (19 s deployed; stop reason "time").
+    opening : float
+        Pad separation during the approach [m].
+    sensors : list, optional
+        Sensor objects; a :class:`SeashellSensor`, :class:`BeamSensor` and
+        :class:`PressureSensor` by default.
+    stop_on : sequence of str
+        Sensors whose detection stops the motion.
+    seed : int
+        Same seed, same motion.
+    trajectory_rate : float
+        Trajectory samples per second [Hz] in the result (and collision checks).
+    check_collision : bool
+        Stop ("collision") where the gripper's boxes first meet a part or the table.
+
+    Returns
+    -------
+    Motion
+
+    Raises
+    ------
+    ValueError
+        A bad parameter (named).
+    """
+    gripper = gripper or _w.Gripper()
+    wrist = _pose("wrist", wrist)
+    direction = _unit("direction", direction)
+    sensors = _sensors(sensors, lambda: [SeashellSensor(), BeamSensor(), PressureSensor()])
+    shell = next((s for s in sensors if s.name == "seashell"), None)
+    if speed is None:
+        speed = DEPLOYED_STEP_PER_READING * (shell.rate if shell else SeashellSensor(model=PipeAudioModel()).rate)
+    speed = _checks.positive_float("speed", speed)
+    max_time = _checks.positive_float("max_time", max_time)
+    _checks.positive_float("trajectory_rate", trajectory_rate)
+    if not (0.0 <= opening <= gripper.max_opening):
+        raise ValueError(f"opening must be in [0, {gripper.max_opening}], got {opening}")
+    duration = max_time
+    reason = "time"
+    if max_distance is not None:
+        max_distance = _checks.positive_float("max_distance", max_distance)
+        if max_distance / speed < duration:
+            duration, reason = max_distance / speed, "distance"
+
+    def path(t):
+        w = wrist.copy()
+        w[:3, 3] = wrist[:3, 3] + direction * speed * min(t, duration)
+        return w, opening
+
+    hit = _first_collision(world, gripper, path, duration, 1.0 / trajectory_rate) if check_collision else None
+    return _run(world, gripper, path, duration, sensors, stop_on, seed, trajectory_rate,
+                [reason, (hit, "collision")])
+
+
+def close(world, wrist, *, opening: float = 0.09, speed: float = 0.01, min_opening: float = 0.0,
+          force_limit: float = 25.0, sensors=None, stop_on: Sequence[str] = ("pressure",), seed: int = 0,
+          gripper=None, trajectory_rate: float = 100.0) -> Motion:
+    """Closes the fingers at constant speed until a sensor detects, the force limit or the
+    position limit (thesis 4.1: with ``stop_on=("seashell",)`` the pretouch sensor stops the
+    gripper before the pads squeeze; with ``("pressure",)`` the pads must feel it).
+
+    Parameters
+    ----------
+    wrist : ndarray, shape (4, 4)
+        Fixed wrist pose.
+    opening : float
+        Starting pad separation [m].
+    speed : float
+        Rate the opening shrinks [m/s] (each pad moves at half of it): 0.01.
+    min_opening : float
+        Position limit [m] (stop reason "position_limit").
+    force_limit : float
+        Stop when either pad's true force reaches this [N] ("force_limit"): 25 N, the grasp
+        effort of :func:`pretouch.world.grasp`.
+    sensors, stop_on, seed, trajectory_rate
+        As :func:`approach`; the default sensors are a :class:`SeashellSensor` and a
+        :class:`PressureSensor`.
+
+    Returns
+    -------
+    Motion
+    """
+    gripper = gripper or _w.Gripper()
+    wrist = _pose("wrist", wrist)
+    speed = _checks.positive_float("speed", speed)
+    force_limit = _checks.positive_float("force_limit", force_limit)
+    if not (0.0 <= opening <= gripper.max_opening):
+        raise ValueError(f"opening must be in [0, {gripper.max_opening}], got {opening}")
+    if not (0.0 <= min_opening < opening):
+        raise ValueError(f"min_opening must be in [0, opening), got {min_opening}")
+    sensors = _sensors(sensors, lambda: [SeashellSensor(), PressureSensor()])
+    duration = (opening - min_opening) / speed
+
+    def path(t):
+        return wrist, max(opening - speed * t, min_opening)
+
+    # The force limit is the controller's own effort sensing (motor current), checked
+    # against the true pad force along the path at the trajectory rate.
+    t_force = None
+    for t in np.arange(0.0, duration + 1e-12, 1.0 / trajectory_rate):
+        w, o = path(t)
+        if max(_w.pad_pressure(world, gripper, w, o, True)["total"],
+               _w.pad_pressure(world, gripper, w, o, False)["total"]) >= force_limit:
+            t_force = float(t)
+            break
+    return _run(world, gripper, path, duration, sensors, stop_on, seed, trajectory_rate,
+                ["position_limit", (t_force, "force_limit")])
