@@ -148,7 +148,7 @@ def test_paper_box_is_crushed_at_default_effort_and_held_gently():
     world = parse_scene({"objects": [{"kind": "paper_box", "position": [0.0, 0.0]}]}).build_world()
     wrist = grasp_pose([-0.015, 0.0, 0.785], [1, 0, 0], [0, 1, 0])
     assert grasp(world, wrist, 0).outcome == "crushed"
-    assert grasp(world, wrist, 0, effort=1.0).outcome == "success"
+    assert grasp(world, wrist, 0, effort=0.2).outcome == "success"  # below its 0.3 N crush force
 
 
 def test_mesh_files_load_through_trimesh(tmp_path):

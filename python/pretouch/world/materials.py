@@ -33,9 +33,11 @@ PRESETS: dict[str, dict[str, Any]] = {
     "carton": dict(optical="diffuse", absorption=0.06, stiffness=3e3, crush_force=40.0, friction=0.55),
     "cookie_box": dict(optical="diffuse", absorption=0.1, stiffness=2e3, crush_force=40.0, friction=0.55),
     "paper_cup": dict(optical="diffuse", absorption=0.1, stiffness=500.0, crush_force=8.0, friction=0.5),
-    "paper": dict(optical="diffuse", absorption=0.15, porosity=0.3, stiffness=50.0, crush_force=1.5,
+    # Folded paper and foil boxes buckle below the 0.4 N the thesis's pressure sensor could
+    # detect (Table 4.1: it crushed both), hence crush forces of 0.3 and 0.25 N.
+    "paper": dict(optical="diffuse", absorption=0.15, porosity=0.3, stiffness=50.0, crush_force=0.3,
                   friction=0.5),
-    "foil": dict(optical="specular", absorption=0.02, stiffness=30.0, crush_force=1.0, friction=0.4,
+    "foil": dict(optical="specular", absorption=0.02, stiffness=30.0, crush_force=0.25, friction=0.4,
                  mirror_angle=10 * _DEG, specular_grazing_angle=50 * _DEG),
     "foam": dict(optical="porous", absorption=0.6, porosity=0.9, stiffness=300.0, crush_force=1e3,
                  friction=0.8),

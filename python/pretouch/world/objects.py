@@ -122,12 +122,12 @@ def cup() -> ObjectSpec:
 
 
 def paper_box() -> ObjectSpec:
-    """A folded paper box, 6 cm cube: crushes under about 1.5 N."""
+    """A folded paper box, 6 cm cube: crushes under about 0.3 N."""
     return ObjectSpec("paper_box", mass=0.005).add("box", _w.make_box(0.06, 0.06, 0.06), material("paper"))
 
 
 def foil_box() -> ObjectSpec:
-    """A folded aluminium-foil box, 6 x 6 x 5 cm: specular and crushes under about 1 N."""
+    """A folded aluminium-foil box, 6 x 6 x 5 cm: specular and crushes under about 0.25 N."""
     return ObjectSpec("foil_box", mass=0.004).add("box", _w.make_box(0.06, 0.06, 0.05), material("foil"))
 
 
