@@ -13,7 +13,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 APT_PACKAGES := g++ make pkg-config python3-dev python3-venv \
   libpcl-dev liboctomap-dev libeigen3-dev libfftw3-dev libgtest-dev libembree-dev \
   gcc-avr avr-libc binutils-avr simavr libsimavr-dev
-PIP_PACKAGES := numpy matplotlib scipy pytest scikit-build-core pybind11 cmake ninja trimesh
+PIP_PACKAGES := numpy matplotlib scipy pytest scikit-build-core pybind11 cmake ninja trimesh rerun-sdk
 
 SOURCES := $(shell find cpp bindings firmware cmake -type f 2>/dev/null) CMakeLists.txt pyproject.toml
 INSTALL_STAMP := $(BUILD_DIR)/.installed

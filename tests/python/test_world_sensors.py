@@ -198,3 +198,22 @@ def test_bad_input_raises_naming_the_parameter():
         S.SeashellSensor.preset("nope")
     assert _pipe_shell().rate == pytest.approx(44100 / 2048)
     assert S.SeashellSensor.preset("deployed", model=S.PipeAudioModel()).threshold == 8650.0
+
+
+def test_record_writes_traces_and_a_rerun_file(tmp_path):
+    from pretouch.world import record
+
+    scenes = __import__("pathlib").Path(__file__).resolve().parents[2] / "scenes"
+    out = record.run(scenes / "reactive_grasp.toml", tmp_path / "r.rrd", log=lambda *_: None)
+    assert out["probe"].stop_reason == "seashell"
+    assert out["close"].stop_reason == "position_limit" and out["close"].crushed  # Table 4.1: paper box
+    for p in out["figures"]:
+        assert p.stat().st_size > 10_000
+    try:
+        import rerun  # noqa: F401
+    except ImportError:
+        assert out["rrd"] is None
+    else:
+        assert out["rrd"].stat().st_size > 10_000
+    with pytest.raises(ValueError, match="target"):
+        record.run(scenes / "pretouch_grasping.toml", tmp_path / "x.rrd", log=lambda *_: None)

@@ -7,6 +7,8 @@
 - :mod:`.gripper` -- :func:`grasp`, :func:`grasp_pose`
 - :mod:`.sensors` -- fingertip sensors and motions
 - ``python -m pretouch.world.render SCENE --output DIR`` -- figures and a PCD of any scene
+- ``python -m pretouch.world.record SCENE --output X.rrd`` -- a probing motion: rerun recording
+  (rerun-sdk, optional) and PNG sensor traces
 """
 
 from .._core.world import World, look_at, make_box, make_cylinder, make_frustum, make_gable_box, make_studded_brick
@@ -14,11 +16,15 @@ from .camera import NOTHING, STATUS, TABLE, DepthFrame, KinectCamera
 from .gripper import Gripper, GraspResult, grasp, grasp_pose
 from .materials import PRESETS, Material, material
 from .objects import LIBRARY, ObjectSpec, library_object
+from .sensors import (BeamSensor, Motion, PipeAudioModel, PressureSensor, SeashellSensor, SimChainModel, approach,
+                      close, move_to, seashell_geometry)
 from .scene import Scene, SceneError, load_mesh, load_scene, object_pose, parse_scene, random_scene
 
 __all__ = [
     "World", "look_at", "make_box", "make_cylinder", "make_frustum", "make_gable_box", "make_studded_brick",
     "NOTHING", "STATUS", "TABLE", "DepthFrame", "KinectCamera", "Gripper", "GraspResult", "grasp", "grasp_pose",
     "PRESETS", "Material", "material", "LIBRARY", "ObjectSpec", "library_object", "Scene", "SceneError",
-    "load_mesh", "load_scene", "object_pose", "parse_scene", "random_scene",
+    "load_mesh", "load_scene", "object_pose", "parse_scene", "random_scene", "BeamSensor", "Motion",
+    "PipeAudioModel", "PressureSensor", "SeashellSensor", "SimChainModel", "approach", "close", "move_to",
+    "seashell_geometry",
 ]
