@@ -1,4 +1,5 @@
 // Bindings of pretouch/perception: PCD files through PCL.
+#include <algorithm>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 

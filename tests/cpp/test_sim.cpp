@@ -2,6 +2,7 @@
 // against the acoustics model, and the signal chain's determinism and invariants.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <limits>

@@ -1,6 +1,7 @@
 // Inputs shared by the host and simavr harness tests.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <functional>

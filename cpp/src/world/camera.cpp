@@ -1,5 +1,6 @@
 #include "pretouch/world/camera.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 

@@ -1,5 +1,6 @@
 #include "pretouch/world/mesh.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
