@@ -24,6 +24,7 @@ foreach(fw ${PRETOUCH_AVR_FIRMWARES})
               -DFLASH=${PRETOUCH_AVR_FLASH_${mcu}} -DSRAM=${PRETOUCH_AVR_SRAM_${mcu}}
               -P ${PRETOUCH_FW_DIR}/avr_build.cmake
       DEPENDS ${PRETOUCH_FW_DIR}/avr/${fw}/${fw}.c ${PRETOUCH_FW_DIR}/avr_build.cmake
+              ${PRETOUCH_FW_DIR}/hal/avr/legacy_bit_names.h
       COMMENT "avr-gcc ${fw} for ${mcu}")
   endforeach()
 endforeach()

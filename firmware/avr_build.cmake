@@ -9,7 +9,10 @@ endforeach()
 get_filename_component(_dir ${ELF} DIRECTORY)
 file(MAKE_DIRECTORY ${_dir})
 # -Os as avr-gcc firmware is normally built; F_CPU is the board's 16 MHz resonator.
+# legacy_bit_names.h gives avr-libc >= 2.2's ATmega168PA header the DDD2 / PD2 / DDB4
+# names the thesis's sources use, so the sources stay as printed.
 execute_process(COMMAND ${AVR_GCC} -mmcu=${MCU} -DF_CPU=16000000UL -Os -std=gnu99
+                        -include ${CMAKE_CURRENT_LIST_DIR}/hal/avr/legacy_bit_names.h
                         -Wall -Wextra -o ${ELF} ${SRC}
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
