@@ -3,17 +3,16 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "world_fixtures.hpp"
+
 #include "pretouch/world/gripper.hpp"
 
 using namespace pretouch::world;
 
+using pretouch::world::testing::kTableTop;
+using pretouch::world::testing::table_world;
+
 namespace {
-constexpr double kTableTop = 0.7;
-World table_world() {
-  Table t;
-  t.height = kTableTop;
-  return World(t);
-}
 int add(World& w, TriangleMesh mesh, double x, double y, Material m = Material(), double mass = 0.2) {
   Object o;
   o.name = "object";

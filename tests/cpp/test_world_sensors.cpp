@@ -3,17 +3,16 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "world_fixtures.hpp"
+
 #include "pretouch/world/sensors.hpp"
 
 using namespace pretouch::world;
 
+using pretouch::world::testing::kTableTop;
+using pretouch::world::testing::table_world;
+
 namespace {
-constexpr double kTableTop = 0.7;
-World table_world() {
-  Table t;
-  t.height = kTableTop;
-  return World(t);
-}
 int add_box(World& w, double sx, double sy, double sz, double x, double y, Material m = Material()) {
   Object o;
   o.name = "box";
