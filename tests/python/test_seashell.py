@@ -146,3 +146,16 @@ def test_process_wav_two_channels(tmp_path, rng):
     write_wav(mono, 44100, s / scale)
     with pytest.raises(ValueError, match="at least 2 channels"):
         process_wav(mono)
+
+
+def test_estimators_in_threads_match_sequential(rng):
+    # The documented thread-safety contract: one estimator per thread, run concurrently
+    # (the GIL is released while they compute), gives the same readings as one at a time.
+    from concurrent.futures import ThreadPoolExecutor
+
+    pairs = [cavity_channels(rng, h, seconds=0.5) for h in (1e-3, 2e-3, 3e-3, 4e-3)]
+    sequential = [process(s, r).frequency for s, r in pairs]
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        threaded = list(pool.map(lambda sr: process(*sr).frequency, pairs))
+    for a, b in zip(sequential, threaded):
+        np.testing.assert_array_equal(a, b)
