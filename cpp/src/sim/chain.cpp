@@ -149,7 +149,7 @@ void SignalChain::update_cavity(double h) {
 }
 
 void SignalChain::amplify_and_sample(Channel& ch, const double* p, std::size_t n, double* out) {
-  const double th = config_.agc_threshold, lo = -config_.output_swing, hi = config_.output_swing;
+  const double lo = -config_.output_swing, hi = config_.output_swing;
   const double to_codes = levels_ / config_.adc_reference, top = levels_ - 1.0;
   for (std::size_t i = 0; i < n; ++i) {
     // Electret: pressure -> volts plus self-noise; amplifier: its input noise, gain.
@@ -158,7 +158,7 @@ void SignalChain::amplify_and_sample(Channel& ch, const double* p, std::size_t n
     const double x = gain_ * v;
     const double a = std::abs(x);
     ch.envelope = a > ch.envelope ? ch.envelope + attack_k_ * (a - ch.envelope) : ch.envelope * release_k_;
-    const double g = ch.envelope > th ? std::max(th / ch.envelope, min_gain_) : 1.0;
+    const double g = agc_gain(ch.envelope);
     const double y = std::min(hi, std::max(lo, x * g)) + config_.output_bias;
     // ADC: truncating conversion of 0..Vref into 2^bits codes.
     out[i] = std::min(top, std::max(0.0, std::floor(y * to_codes)));
@@ -198,16 +198,15 @@ void SignalChain::process(const double* ambient_s, const double* ambient_r, cons
   }
 }
 
-double SignalChain::agc_gain_db_sensing() const {
-  const double g = sensing_.envelope > config_.agc_threshold
-                       ? std::max(config_.agc_threshold / sensing_.envelope, min_gain_) : 1.0;
-  return 20.0 * std::log10(g);
+double SignalChain::agc_gain(double envelope) const {
+  const double th = config_.agc_threshold;
+  return envelope > th ? std::max(th / envelope, min_gain_) : 1.0;
 }
 
+double SignalChain::agc_gain_db_sensing() const { return 20.0 * std::log10(agc_gain(sensing_.envelope)); }
+
 double SignalChain::agc_gain_db_reference() const {
-  const double g = reference_.envelope > config_.agc_threshold
-                       ? std::max(config_.agc_threshold / reference_.envelope, min_gain_) : 1.0;
-  return 20.0 * std::log10(g);
+  return 20.0 * std::log10(agc_gain(reference_.envelope));
 }
 
 }  // namespace pretouch::sim

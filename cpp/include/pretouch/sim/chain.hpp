@@ -122,6 +122,9 @@ class SignalChain {
     double envelope = 0.0;
     explicit Channel(std::uint64_t seed) : rng(seed) {}
   };
+  /// Linear AGC gain for an envelope [V]: 1 below the threshold, threshold / envelope above,
+  /// never below the maximum reduction.
+  double agc_gain(double envelope) const;
   void update_cavity(double distance);
   void amplify_and_sample(Channel& ch, const double* pressure, std::size_t n, double* out);
 
