@@ -3,6 +3,10 @@
 // registering the functions.
 #include <pybind11/pybind11.h>
 
+#include <exception>
+
+#include "pretouch/common/errors.hpp"
+
 namespace py = pybind11;
 
 void pybind_acoustics(py::module_& m);
@@ -12,9 +16,40 @@ void pybind_perception(py::module_& m);
 void pybind_sim(py::module_& m);
 void pybind_world(py::module_& m);
 
+namespace {
+
+// Raises the Python class pretouch.errors.<name> with the C++ message. The classes live in
+// Python (one hierarchy under PretouchError, ValueError for bad input); they are looked up
+// when an error is raised, by which time the package has imported pretouch.errors.
+void raise_pretouch_error(const char* name, const std::exception& e) {
+  py::object cls = py::module_::import("pretouch.errors").attr(name);
+  PyErr_SetString(cls.ptr(), e.what());
+}
+
+void register_error_translator() {
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const pretouch::PCDError& e) {
+      raise_pretouch_error("PCDError", e);
+    } catch (const pretouch::WavError& e) {
+      raise_pretouch_error("WavError", e);
+    } catch (const pretouch::SceneError& e) {
+      raise_pretouch_error("SceneError", e);
+    } catch (const pretouch::InputError& e) {
+      raise_pretouch_error("InputError", e);
+    } catch (const pretouch::ConcurrentUseError& e) {
+      raise_pretouch_error("ConcurrentUseError", e);
+    }
+  });
+}
+
+}  // namespace
+
 PYBIND11_MODULE(_core, m) {
   m.doc() = "pretouch compiled core (C++17: acoustics, dsp, mapping, perception)";
   m.attr("__version__") = PRETOUCH_VERSION;
+  register_error_translator();
   py::module_ acoustics = m.def_submodule("acoustics", "closed-open pipe acoustics");
   py::module_ dsp = m.def_submodule("dsp", "seashell signal processing");
   py::module_ mapping = m.def_submodule("mapping", "OctoMap occupancy");

@@ -9,9 +9,12 @@ subpackages:
 - :mod:`pretouch.io` -- WAV files
 - :mod:`pretouch.mapping` -- OctoMap occupancy maps
 - :mod:`pretouch.perception` -- PCL point cloud files
+- :mod:`pretouch.errors` -- the exceptions, all under :class:`PretouchError`
 """
 
 from ._core import __version__
-from . import acoustics, dsp, io, mapping, perception
+from . import acoustics, dsp, errors, io, mapping, perception
+from .errors import PretouchError
 
-__all__ = ["__version__", "acoustics", "dsp", "io", "mapping", "perception"]
+__all__ = ["__version__", "PretouchError", "acoustics", "dsp", "errors", "io", "mapping",
+           "perception"]

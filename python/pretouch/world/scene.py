@@ -47,14 +47,11 @@ from typing import Any, Sequence
 import numpy as np
 
 from .._core import world as _w
+from ..errors import SceneError
 from .materials import PRESETS, Material, material, material_from_table
 from .objects import LIBRARY, ObjectSpec, library_object
 
 PRIMITIVES = ("box", "cylinder", "frustum", "gable_box", "brick", "mesh")
-
-
-class SceneError(ValueError):
-    """A scene file or scene description is invalid; the message names the field."""
 
 
 @dataclass

@@ -1,22 +1,24 @@
 #pragma once
 /// \file check.hpp
-/// Argument checks shared by every area. Each throws std::invalid_argument whose message
-/// names the parameter, the rule it broke and the value it had; pybind11 turns that into
-/// a Python ValueError.
+/// Argument checks shared by every area. Each throws pretouch::InputError (a
+/// std::invalid_argument) whose message names the parameter, the rule it broke and the
+/// value it had; the bindings turn that into pretouch.errors.InputError, a ValueError.
 
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 
+#include "pretouch/common/errors.hpp"
+
 namespace pretouch {
 
-/// Throws std::invalid_argument("<name> must be <rule>, got <value>").
+/// Throws InputError("<name> must be <rule>, got <value>").
 template <typename T>
 [[noreturn]] void fail_argument(const char* name, const char* rule, const T& value) {
   std::ostringstream message;
   message << name << " must be " << rule << ", got " << value;
-  throw std::invalid_argument(message.str());
+  throw InputError(message.str());
 }
 
 /// Requires a finite value.
