@@ -1,7 +1,7 @@
 """Readings per second of the two-channel seashell pipeline (N = 2048, NFFT = 1024).
 
 pretouch (C++ + FFTW) against the same steps written with scipy.signal and numpy
-(benchmarks/scipy_reference.py), in the same run, on one core. Prints both and the ratio.
+(tests/python/scipy_reference.py, the tests' reference), in the same run, on one core. Prints both and the ratio.
 
     make bench        # or: .venv/bin/python benchmarks/bench_dsp.py [--readings 4000]
 """
@@ -16,7 +16,8 @@ import time
 
 import numpy as np
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+# The reference lives with the tests that check the C++ pipeline against it.
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "tests" / "python"))
 import scipy_reference  # noqa: E402
 
 from pretouch.dsp import SeashellConfig, SeashellEstimator, process  # noqa: E402

@@ -2,8 +2,8 @@
 
 1. The closed-open pipe model: f0 and the obstacle end correction against distance for
    several radii (thesis Fig. 3.2) and lengths (Fig. 3.3).
-2. The real band-limited stimulus of the thesis's experiments (shared/data/stimulus)
-   through the pipe's acoustic transfer function H(f, h) at 1-10 mm, plus microphone
+2. The real band-limited stimulus of the thesis's experiments (the authors' recording,
+   shipped as package data: :func:`pretouch.data.stimulus_path`) through the pipe's acoustic transfer function H(f, h) at 1-10 mm, plus microphone
    noise, read by the DSP pipeline: readings against distance (cf. Fig. 3.8) and the four
    spectra of one reading (cf. Fig. 3.7).
 3. The peak-estimator study that chose the pipeline's default.
@@ -17,17 +17,20 @@ from __future__ import annotations
 
 import math
 import pathlib
+import sys
 import time
 
 import numpy as np
 
 from .acoustics import Pipe
 from .analysis import peak_bias
+from .data import stimulus_path as packaged_stimulus_path
 from .dsp import SeashellConfig, process
 from .io import read_wav
 
-DEFAULT_STIMULUS = pathlib.Path(__file__).resolve().parents[3] / "shared" / "data" / "stimulus" / "whitenoise_band_limited.wav"
 DISTANCES_MM = np.arange(1, 11)
+#: Seconds of the stimulus that ``quick=True`` reads (about 40 readings per distance).
+QUICK_SECONDS = 2.0
 
 
 def _pyplot():
@@ -88,8 +91,12 @@ def cavity_recording(stimulus: np.ndarray, fs: float, pipe: Pipe, distance: floa
             stimulus + noise_rms * rng.standard_normal(n))
 
 
+def _stderr(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
 def run(output: str | pathlib.Path = "out/demo", stimulus_path=None, seed: int = 0,
-        log=print) -> pathlib.Path:
+        log=_stderr, quick: bool = False) -> pathlib.Path:
     """Writes the demo's figures and summary into ``output``; returns the folder.
 
     Parameters
@@ -101,19 +108,32 @@ def run(output: str | pathlib.Path = "out/demo", stimulus_path=None, seed: int =
         white noise by default.
     seed : int
         Seed of the microphone noise.
+    log : callable
+        Receives one progress line per step (standard error by default).
+    quick : bool
+        Read only the first :data:`QUICK_SECONDS` seconds of the stimulus (about 40
+        readings per distance instead of 215): the same figures and tables in a fraction
+        of the time, for tests and CI.
+
+    Raises
+    ------
+    FileNotFoundError
+        ``stimulus_path`` does not exist (or the packaged stimulus is missing).
     """
     t_start = time.perf_counter()
     out = pathlib.Path(output)
     out.mkdir(parents=True, exist_ok=True)
-    stimulus_path = pathlib.Path(stimulus_path) if stimulus_path else DEFAULT_STIMULUS
-    if not stimulus_path.exists():
-        raise ValueError(f"stimulus_path must be a WAV file, got {str(stimulus_path)!r} (missing)")
+    stimulus_path = pathlib.Path(stimulus_path) if stimulus_path else packaged_stimulus_path()
+    if not stimulus_path.is_file():
+        raise FileNotFoundError(f"stimulus_path: no such WAV file: {str(stimulus_path)!r}")
 
     log("[1/3] pipe model: Figs. 3.2 and 3.3")
     model_facts = plot_pipe_model(out)
 
     log(f"[2/3] readings from {stimulus_path.name} through the cavity at 1-10 mm")
     fs, data = read_wav(stimulus_path)
+    if quick:
+        data = data[:int(QUICK_SECONDS * fs)]
     stimulus = data[:, 0]
     pipe = Pipe()
     config = SeashellConfig(sample_rate=float(fs), band=(6000.0, 14000.0))
@@ -183,7 +203,8 @@ def run(output: str | pathlib.Path = "out/demo", stimulus_path=None, seed: int =
         "",
         f"Stimulus: `{stimulus_path.name}` ({data.shape[0] / fs:.1f} s at {fs} Hz). Pipe: L = 5 mm, "
         "a = 2.5 mm, unflanged, wall 1.5 mm, a large flat object. Microphone noise 34 dB "
-        f"under the stimulus (seed {seed}).",
+        f"under the stimulus (seed {seed})." + (" Quick setting: the stimulus's first "
+                                                f"{QUICK_SECONDS:g} s only." if quick else ""),
         "",
         "## Pipe model against the thesis (Fig. 3.2, L = 5 mm)",
         "",

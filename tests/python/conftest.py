@@ -1,15 +1,11 @@
-"""Shared fixtures: paths to the shared data and a seeded generator."""
+"""Shared fixtures: the packaged stimulus recording and a seeded generator."""
 
 from __future__ import annotations
-
-import pathlib
 
 import numpy as np
 import pytest
 
-REPO = pathlib.Path(__file__).resolve().parents[2]
-SHARED = REPO.parent / "shared"
-STIMULUS_WAV = SHARED / "data" / "stimulus" / "whitenoise_band_limited.wav"
+from pretouch.data import stimulus_path
 
 
 @pytest.fixture
@@ -19,11 +15,6 @@ def rng():
 
 @pytest.fixture
 def stimulus_wav():
-    if not STIMULUS_WAV.exists():
-        pytest.skip(f"shared stimulus not found at {STIMULUS_WAV}")
-    return STIMULUS_WAV
-
-# The scipy reference pipeline lives with the benchmarks that also time it.
-import sys  # noqa: E402
-
-sys.path.insert(0, str(REPO / "benchmarks"))
+    # No skip: the recording ships with the package, so a missing file is a broken
+    # install and stimulus_path() raises FileNotFoundError, failing the test.
+    return stimulus_path()

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import csv
 import json
-import os
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -14,30 +13,19 @@ from pathlib import Path
 
 import numpy as np
 
+from ..data import stimulus_path
 from ..dsp import SeashellConfig
 from ..sim import (BandLimitedNoise, QuietRoom, SensorModel, WavSource, WhiteNoise,
                    calibrate_stimulus, simulate)
 
 #: Distances of the thesis's characterization (3.4.1): 1 to 10 mm [m].
 DISTANCES = tuple(k * 1e-3 for k in range(1, 11))
-STIMULUS_FILE = "whitenoise_band_limited.wav"
 
 
-def stimulus_wav_path() -> Path | None:
-    """The real band-limited stimulus of the thesis's experiments, if present: the
-    ``PRETOUCH_STIMULUS_WAV`` environment variable, else ``shared/data/stimulus/`` beside
-    or above the working directory or this package."""
-    env = os.environ.get("PRETOUCH_STIMULUS_WAV")
-    if env:
-        return Path(env) if Path(env).is_file() else None
-    starts = [Path.cwd(), Path(__file__).resolve()]
-    for start in starts:
-        for parent in [start, *start.parents]:
-            for candidate in (parent / "shared" / "data" / "stimulus" / STIMULUS_FILE,
-                              parent.parent / "shared" / "data" / "stimulus" / STIMULUS_FILE):
-                if candidate.is_file():
-                    return candidate
-    return None
+def stimulus_wav_path() -> Path:
+    """The real band-limited stimulus of the thesis's experiments, shipped as package data
+    (:func:`pretouch.data.stimulus_path`; FileNotFoundError when the install lacks it)."""
+    return stimulus_path()
 
 
 def band_limited_stimulus():
