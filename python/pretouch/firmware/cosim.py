@@ -1,21 +1,28 @@
 """Run the firmware co-simulation and read what the host receives.
 
-``python -m pretouch.firmware.cosim --board seashell --seconds 1`` prints the
-timing report (the C++ executable does the simulation; 12.5 M PicoBlaze
-instructions per simulated second are too many for Python).
+``pretouch cosim --board seashell --seconds 1`` (or ``python -m
+pretouch.firmware.cosim``) prints the timing report. The C++ executable
+``pretouch_fw_cosim`` does the simulation (12.5 M PicoBlaze instructions per
+simulated second are too many for Python); it is built with the firmware by
+``make build`` in a clone, and a wheel does not carry it.
 """
 from __future__ import annotations
 
+import numbers
 import os
 import pathlib
 import shutil
 import subprocess
 import sys
-import tempfile
 
 import numpy as np
 
-_BOARDS = ("seashell", "optical")
+#: Boards, AVR models and PicoBlaze program variants the co-simulator knows.
+BOARDS = ("seashell", "optical")
+AVR_MODELS = ("host", "simavr")
+VARIANTS = ("listing", "corrected")
+#: Largest seed: the simulator's noise generator takes 32 bits.
+SEED_MAX = 2**32 - 1
 
 
 def _executable() -> str:
@@ -27,7 +34,10 @@ def _executable() -> str:
                  root / "build" / "fw" / "pretouch_fw_cosim"):
         if cand.exists():
             return str(cand)
-    raise FileNotFoundError("pretouch_fw_cosim not found: build firmware/ or set PRETOUCH_FW_COSIM")
+    raise FileNotFoundError(
+        "the firmware co-simulator pretouch_fw_cosim is not installed (a wheel carries no "
+        "firmware build): run 'make build' in a clone of the pretouch repository, or set "
+        "PRETOUCH_FW_COSIM to the executable's path")
 
 
 def run_cosim(board: str = "seashell", seconds: float = 1.0, avr: str = "host",
@@ -42,27 +52,34 @@ def run_cosim(board: str = "seashell", seconds: float = 1.0, avr: str = "host",
     avr : {"host", "simavr"}
         AVR model: firmware compiled for the PC, or the chip's ELF under simavr.
     variant : {"listing", "corrected"}
-        The thesis listing, or the labelled corrected seashell variant.
+        The thesis listing, or the labelled corrected seashell variant (seashell only).
     seed : int
-        Seed of the synthetic microphone noise (>= 0).
+        Seed of the synthetic microphone noise, in [0, 2**32 - 1].
     out_dir : str, optional
-        Where ``buffers.bin`` and ``channels.wav`` are written.
+        Existing folder where ``buffers.bin`` and ``channels.wav`` are written; nothing
+        is written when omitted.
 
     Raises
     ------
     ValueError
-        A parameter is out of range (the message names it).
+        A parameter is out of range or the combination does not exist (the message
+        names it).
+    FileNotFoundError
+        The co-simulator is not built (see the module's docstring).
     """
-    if board not in _BOARDS:
-        raise ValueError(f"board: expected one of {_BOARDS}, got {board!r}")
+    if board not in BOARDS:
+        raise ValueError(f"board: expected one of {BOARDS}, got {board!r}")
     if not (0 < float(seconds) <= 100):
         raise ValueError(f"seconds: expected 0 < seconds <= 100, got {seconds!r}")
-    if avr not in ("host", "simavr"):
+    if avr not in AVR_MODELS:
         raise ValueError(f"avr: expected 'host' or 'simavr', got {avr!r}")
-    if variant not in ("listing", "corrected"):
+    if variant not in VARIANTS:
         raise ValueError(f"variant: expected 'listing' or 'corrected', got {variant!r}")
-    if int(seed) < 0:
-        raise ValueError(f"seed: expected >= 0, got {seed!r}")
+    if variant == "corrected" and board != "seashell":
+        raise ValueError(f"variant: 'corrected' is not available for board {board!r}: only the "
+                         "seashell board has a corrected program")
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= seed <= SEED_MAX:
+        raise ValueError(f"seed: expected an integer in [0, {SEED_MAX}], got {seed!r}")
     cmd = [_executable(), "--board", board, "--seconds", str(seconds), "--avr", avr,
            "--variant", variant, "--seed", str(int(seed))]
     if out_dir is not None:
@@ -79,8 +96,8 @@ def read_buffers(path: str | os.PathLike, board: str = "seashell"):
     Returns ``(timestamps_us, channels)``: channels has shape (n_samples, 2) for the
     seashell (reference, sensing) and (n_buffers, 4) for the optical board.
     """
-    if board not in _BOARDS:
-        raise ValueError(f"board: expected one of {_BOARDS}, got {board!r}")
+    if board not in BOARDS:
+        raise ValueError(f"board: expected one of {BOARDS}, got {board!r}")
     raw = np.fromfile(path, dtype=np.uint8)
     if raw.size % 512:
         raise ValueError(f"path: {raw.size} bytes is not a whole number of 512-byte buffers")
@@ -121,18 +138,10 @@ def seashell_readings(path: str | os.PathLike, config=None):
 
 
 def main(argv=None) -> int:
-    import argparse
-    ap = argparse.ArgumentParser(prog="python -m pretouch.firmware.cosim")
-    ap.add_argument("--board", default="seashell", choices=_BOARDS)
-    ap.add_argument("--seconds", type=float, default=1.0)
-    ap.add_argument("--avr", default="host", choices=("host", "simavr"))
-    ap.add_argument("--variant", default="listing", choices=("listing", "corrected"))
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--out", default=None)
-    a = ap.parse_args(argv)
-    out = a.out or tempfile.mkdtemp(prefix="pretouch_cosim_")
-    sys.stdout.write(run_cosim(a.board, a.seconds, a.avr, a.variant, a.seed, out))
-    return 0
+    """``python -m pretouch.firmware.cosim ARGS`` is ``pretouch cosim ARGS``."""
+    from ..cli import main as cli_main
+
+    return cli_main(["cosim", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":
