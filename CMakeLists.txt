@@ -32,4 +32,7 @@ if(PRETOUCH_BUILD_FIRMWARE AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/firmware/CMak
 endif()
 if(PRETOUCH_BUILD_TESTS)
   add_subdirectory(tests)
+  if(TARGET pretouch_avr_host)  # the firmware's own tests, kept under tests/ too
+    add_subdirectory(tests/firmware)
+  endif()
 endif()

@@ -1,7 +1,9 @@
 # pretouch firmware: the thesis's AVR and PicoBlaze programs, the host register shim,
 # the host and simavr harnesses, the PicoBlaze simulator and the co-simulation.
-# Works as add_subdirectory(firmware) of the top level and standalone:
-#   cmake -S firmware -B build/fw && cmake --build build/fw -j2 && ctest --test-dir build/fw
+# Works as add_subdirectory(firmware) of the top level and standalone (the firmware
+# alone, no tests): cmake -S firmware -B build/fw && cmake --build build/fw -j2
+# Its tests live in tests/firmware, which the top level adds when it builds tests; this
+# file takes nothing from tests/.
 cmake_minimum_required(VERSION 3.18)
 if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
   project(pretouch_firmware LANGUAGES C CXX)
@@ -11,14 +13,9 @@ if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
   if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
     set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
   endif()
-  set(PRETOUCH_FW_TESTS ON)
-else()
-  # Part of the whole project: tests only when the project builds tests.
-  set(PRETOUCH_FW_TESTS ${PRETOUCH_BUILD_TESTS})
 endif()
 
 set(PRETOUCH_FW_DIR ${CMAKE_CURRENT_SOURCE_DIR})
-set(PRETOUCH_FW_TEST_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../tests/firmware)
 set(PRETOUCH_FW_WARN -Wall -Wextra -Wpedantic -Wshadow)
 
 # ---- the thesis firmware compiled for the PC against the register shim ----------
@@ -69,7 +66,14 @@ endif()
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/picoblaze.cmake)
 
-if(PRETOUCH_FW_TESTS)
-  enable_testing()
-  include(${PRETOUCH_FW_TEST_DIR}/CMakeLists.txt)
+# What tests/firmware (a sibling directory of the top level) needs to know of this build.
+if(NOT CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
+  foreach(v PRETOUCH_FW_DIR PRETOUCH_FW_WARN PRETOUCH_AVR_GCC PRETOUCH_AVR_SIZE PRETOUCH_AVR_OUT
+            PRETOUCH_AVR_FIRMWARES PRETOUCH_AVR_MCUS)
+    set(${v} "${${v}}" PARENT_SCOPE)
+  endforeach()
+  foreach(mcu ${PRETOUCH_AVR_MCUS})
+    set(PRETOUCH_AVR_FLASH_${mcu} ${PRETOUCH_AVR_FLASH_${mcu}} PARENT_SCOPE)
+    set(PRETOUCH_AVR_SRAM_${mcu} ${PRETOUCH_AVR_SRAM_${mcu}} PARENT_SCOPE)
+  endforeach()
 endif()

@@ -1,5 +1,7 @@
-# Firmware tests, included from firmware/CMakeLists.txt (not from tests/CMakeLists.txt).
-# Test names start with "firmware." so the integrator can select them: ctest -R '^firmware\.'
+# Firmware tests, added by the top-level CMakeLists.txt after firmware/ (whose targets
+# and PRETOUCH_FW_* / PRETOUCH_AVR_* variables they use) when the project builds tests.
+# Test names start with "firmware." so that they can be selected: ctest -R '^firmware\.'
+set(PRETOUCH_FW_TEST_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(GTest QUIET)
 if(NOT GTest_FOUND)
   add_test(NAME firmware.gtest_missing COMMAND ${CMAKE_COMMAND} -E echo "GoogleTest not found: install libgtest-dev")
@@ -55,13 +57,28 @@ target_compile_options(test_fw_picoblaze PRIVATE ${PRETOUCH_FW_WARN})
 gtest_discover_tests(test_fw_picoblaze TEST_PREFIX firmware.picoblaze. DISCOVERY_MODE PRE_TEST)
 
 # opbasm (PyPI) as the reference assembler: same words as ours for both listings.
-find_program(PRETOUCH_OPBASM opbasm)
+# make installs it into the virtual environment, whose bin/ is not on CMake's search path:
+# look beside the Python that builds us (scikit-build-core passes the venv's) and in .venv.
 find_package(Python3 COMPONENTS Interpreter QUIET)
+set(_opbasm_hints ${PROJECT_SOURCE_DIR}/.venv/bin)
+if(Python3_EXECUTABLE)
+  get_filename_component(_py_bin "${Python3_EXECUTABLE}" DIRECTORY)  # the venv's, unresolved
+  list(PREPEND _opbasm_hints ${_py_bin})
+endif()
+find_program(PRETOUCH_OPBASM opbasm HINTS ${_opbasm_hints})
 if(PRETOUCH_OPBASM AND Python3_FOUND)
   add_test(NAME firmware.opbasm_matches
     COMMAND ${Python3_EXECUTABLE} ${PRETOUCH_FW_TEST_DIR}/opbasm_check.py --opbasm ${PRETOUCH_OPBASM}
             --pbdir ${PRETOUCH_FW_DIR}/picoblaze --pbdump $<TARGET_FILE:pretouch_pb_dump>
             --work ${CMAKE_CURRENT_BINARY_DIR}/opbasm)
+elseif(Python3_FOUND AND Python3_VERSION VERSION_GREATER_EQUAL 3.13)
+  # opbasm's installer needs lib2to3, gone in Python 3.13: nothing to compare with there.
+  message(STATUS "opbasm not found (Python ${Python3_VERSION}): firmware.opbasm_matches is left out")
+else()
+  # Where it can be installed, a missing reference assembler is a failure, not a silence.
+  add_test(NAME firmware.opbasm_missing COMMAND ${CMAKE_COMMAND} -E echo
+    "opbasm not found (looked in ${_opbasm_hints} and PATH): run make build, or firmware/picoblaze/tools/install_opbasm.sh")
+  set_tests_properties(firmware.opbasm_missing PROPERTIES WILL_FAIL ON)
 endif()
 
 # Co-simulation: one simulated second each; the listing's numbers are asserted as
