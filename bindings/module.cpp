@@ -47,7 +47,7 @@ void register_error_translator() {
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
-  m.doc() = "pretouch compiled core (C++17: acoustics, dsp, mapping, perception)";
+  m.doc() = "pretouch compiled core (C++17): acoustics, dsp, sim, mapping, perception, world";
   m.attr("__version__") = PRETOUCH_VERSION;
   register_error_translator();
   py::module_ acoustics = m.def_submodule("acoustics", "closed-open pipe acoustics");

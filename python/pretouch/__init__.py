@@ -1,20 +1,32 @@
 """pretouch: pretouch sensing and grasping under shape uncertainty.
 
 The compiled core lives in :mod:`pretouch._core`; the public API is re-exported by the
-subpackages:
+subpackages. Imported with the package:
 
 - :mod:`pretouch.acoustics` -- closed-open pipe physics of the seashell sensor
 - :mod:`pretouch.dsp` -- Welch PSD, spectral subtraction, peak refinement, the streaming
   seashell estimator and the sensor metrics (SNR, CNR, FOM)
-- :mod:`pretouch.io` -- WAV files
+- :mod:`pretouch.sim` -- the sensor's signal chain: ambient sources, cavity, microphone,
+  amplifier with AGC, ADC
+- :mod:`pretouch.world` -- tabletop scenes, Embree ray casting, the Kinect-like camera, the
+  PR2-like gripper and its fingertip sensors
 - :mod:`pretouch.mapping` -- OctoMap occupancy maps
 - :mod:`pretouch.perception` -- PCL point cloud files
+- :mod:`pretouch.io` -- WAV files
+- :mod:`pretouch.data` -- data shipped with the package (the thesis authors' stimulus)
 - :mod:`pretouch.errors` -- the exceptions, all under :class:`PretouchError`
+
+Imported on use (they pull in matplotlib or run programs):
+
+- :mod:`pretouch.experiments` -- thesis chapter 3 reproduced (``pretouch reproduce``)
+- :mod:`pretouch.analysis` -- the peak-estimator study (``pretouch peak-bias``)
+- :mod:`pretouch.firmware` -- the firmware co-simulation driver (``pretouch cosim``)
+- :mod:`pretouch.demo`, :mod:`pretouch.cli` -- ``pretouch demo`` and the command line
 """
 
 from ._core import __version__
-from . import acoustics, dsp, errors, io, mapping, perception
+from . import acoustics, data, dsp, errors, io, mapping, perception, sim, world
 from .errors import PretouchError
 
-__all__ = ["__version__", "PretouchError", "acoustics", "dsp", "errors", "io", "mapping",
-           "perception"]
+__all__ = ["__version__", "PretouchError", "acoustics", "data", "dsp", "errors", "io", "mapping",
+           "perception", "sim", "world"]
