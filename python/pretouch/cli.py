@@ -157,8 +157,10 @@ def add_peak_bias_parser(subparsers) -> argparse.ArgumentParser:
 # ---- cosim ------------------------------------------------------------------------
 
 def _cosim(args) -> int:
-    from .firmware.cosim import run_cosim
+    from .firmware.cosim import _executable, check_arguments, run_cosim
 
+    check_arguments(args.board, args.seconds, args.avr, args.variant, args.seed)
+    _executable()  # before any output: a wheel has no co-simulator
     if args.out is not None:
         pathlib.Path(args.out).mkdir(parents=True, exist_ok=True)
     _progress(f"co-simulating {args.seconds:g} s of the {args.board} board ({args.avr} AVR, {args.variant})")

@@ -67,6 +67,19 @@ def run_cosim(board: str = "seashell", seconds: float = 1.0, avr: str = "host",
     FileNotFoundError
         The co-simulator is not built (see the module's docstring).
     """
+    check_arguments(board, seconds, avr, variant, seed)
+    cmd = [_executable(), "--board", board, "--seconds", str(seconds), "--avr", avr,
+           "--variant", variant, "--seed", str(int(seed))]
+    if out_dir is not None:
+        cmd += ["--out", str(out_dir)]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"pretouch_fw_cosim failed: {r.stderr.strip()}")
+    return r.stdout
+
+
+def check_arguments(board: str, seconds: float, avr: str, variant: str, seed: int) -> None:
+    """Raises ValueError naming the first parameter of :func:`run_cosim` that is invalid."""
     if board not in BOARDS:
         raise ValueError(f"board: expected one of {BOARDS}, got {board!r}")
     if not (0 < float(seconds) <= 100):
@@ -80,14 +93,6 @@ def run_cosim(board: str = "seashell", seconds: float = 1.0, avr: str = "host",
                          "seashell board has a corrected program")
     if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= seed <= SEED_MAX:
         raise ValueError(f"seed: expected an integer in [0, {SEED_MAX}], got {seed!r}")
-    cmd = [_executable(), "--board", board, "--seconds", str(seconds), "--avr", avr,
-           "--variant", variant, "--seed", str(int(seed))]
-    if out_dir is not None:
-        cmd += ["--out", str(out_dir)]
-    r = subprocess.run(cmd, capture_output=True, text=True)
-    if r.returncode != 0:
-        raise RuntimeError(f"pretouch_fw_cosim failed: {r.stderr.strip()}")
-    return r.stdout
 
 
 def read_buffers(path: str | os.PathLike, board: str = "seashell"):
