@@ -7,19 +7,21 @@ VENV := .venv
 PY := $(VENV)/bin/python
 BUILD_DIR := build/dev
 DEMO_DIR ?= out/demo
+DEMO_ARGS ?=            # e.g. DEMO_ARGS=--quick: the stimulus's first 2 s only
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 # Debian 12 and 13 share these names.
 APT_PACKAGES := g++ make pkg-config python3-dev python3-venv \
   libpcl-dev liboctomap-dev libeigen3-dev libfftw3-dev libgtest-dev libembree-dev \
   gcc-avr avr-libc binutils-avr simavr libsimavr-dev
+# What the build and the tests need, the optional extras (trimesh, rerun-sdk) included.
 PIP_PACKAGES := numpy matplotlib scipy pytest scikit-build-core pybind11 cmake ninja trimesh rerun-sdk
 
 SOURCES := $(shell find cpp bindings firmware cmake tests/cpp tests/firmware -type f 2>/dev/null) \
   CMakeLists.txt tests/CMakeLists.txt pyproject.toml
 INSTALL_STAMP := $(BUILD_DIR)/.installed
 
-.PHONY: deps venv build test test-cpp test-python demo reproduce bench clean
+.PHONY: deps venv build test test-cpp test-python demo reproduce bench ci clean
 .DEFAULT_GOAL := test
 
 deps:
@@ -36,7 +38,7 @@ $(VENV)/.stamp: Makefile | deps
 	@# opbasm (the reference PicoBlaze assembler) needs lib2to3, gone in Python 3.13.
 	@if $(PY) -c 'import sys; sys.exit(sys.version_info >= (3, 13))'; then \
 	  sh firmware/picoblaze/tools/install_opbasm.sh $(PY); \
-	else echo "Python >= 3.13: no opbasm, the test firmware.opbasm_matches is skipped"; fi
+	else echo "Python >= 3.13: no opbasm, the test firmware.opbasm_matches is left out"; fi
 	@touch $@
 
 venv: deps $(VENV)/.stamp
@@ -59,7 +61,7 @@ test-python: build
 test: test-cpp test-python
 
 demo: build
-	$(PY) -m pretouch demo --output $(DEMO_DIR)
+	$(PY) -m pretouch demo --output $(DEMO_DIR) $(DEMO_ARGS)
 
 reproduce: build
 	$(PY) -m pretouch reproduce ch3 --output out/ch3
@@ -68,6 +70,10 @@ bench: build
 	$(PY) benchmarks/bench_dsp.py
 	$(PY) benchmarks/bench_camera.py
 	$(PY) benchmarks/bench_table31.py
+
+# The README's two commands on a fresh clone of the committed HEAD (see .ci/run).
+ci:
+	.ci/run
 
 clean:
 	rm -rf build out
