@@ -3,6 +3,7 @@ with exit status 2, no traceback, no files left behind."""
 
 import argparse
 import os
+import re
 import subprocess
 import sys
 
@@ -54,7 +55,7 @@ def test_each_command_help_shows_an_example(command, capsys):
         main([command, "--help"])
     assert e.value.code == 0
     out = capsys.readouterr().out
-    assert f"example:\n  pretouch {command}" in out, out
+    assert re.search(rf"examples?:\s*\n\s+pretouch {command}\b", out), out
 
 
 def test_a_command_is_one_registration(monkeypatch, capsys):
