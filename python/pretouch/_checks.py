@@ -55,3 +55,15 @@ def real_array(name: str, value, ndim: int | None = None, allow_empty: bool = Fa
     if finite and not np.all(np.isfinite(array)):
         raise ValueError(f"{name} must be finite (no NaN or inf)")
     return array
+
+
+#: Largest seed anywhere in pretouch: the C++ core's and the firmware simulator's
+#: generators take 32 bits, so a larger value would silently run another seed.
+SEED_MAX = 2**32 - 1
+
+
+def seed(name: str, value) -> int:
+    """Return ``value`` as an int in [0, SEED_MAX], or raise ValueError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not 0 <= value <= SEED_MAX:
+        raise ValueError(f"{name} must be an integer in [0, {SEED_MAX}], got {value!r}")
+    return int(value)

@@ -30,12 +30,9 @@ import sys
 import tempfile
 import traceback
 
+from ._checks import SEED_MAX
 from .errors import PretouchError
 from .experiments.cli import add_reproduce_parser
-
-#: Largest seed: the C++ core and the firmware seed 32-bit generators, so a larger value
-#: would silently alias a smaller one; the parser refuses it instead.
-SEED_MAX = 2**32 - 1
 
 
 class _Parser(argparse.ArgumentParser):

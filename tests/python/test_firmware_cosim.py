@@ -36,7 +36,7 @@ def test_bad_parameters_are_named():
 @pytest.mark.parametrize("seed", [-1, 2**32, 2**64 + 5, 1.0, True])
 def test_seeds_that_would_alias_are_refused(seed):
     # The simulator seeds a 32-bit generator: 2**32 would silently run seed 0.
-    with pytest.raises(ValueError, match=r"seed: expected an integer in \[0, 4294967295\]"):
+    with pytest.raises(ValueError, match=r"seed must be an integer in \[0, 4294967295\]"):
         cosim.run_cosim("seashell", 0.1, seed=seed)
 
 

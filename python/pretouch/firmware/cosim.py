@@ -8,7 +8,6 @@ simulated second are too many for Python); it is built with the firmware by
 """
 from __future__ import annotations
 
-import numbers
 import os
 import pathlib
 import shutil
@@ -17,12 +16,12 @@ import sys
 
 import numpy as np
 
+from .. import _checks
+
 #: Boards, AVR models and PicoBlaze program variants the co-simulator knows.
 BOARDS = ("seashell", "optical")
 AVR_MODELS = ("host", "simavr")
 VARIANTS = ("listing", "corrected")
-#: Largest seed: the simulator's noise generator takes 32 bits.
-SEED_MAX = 2**32 - 1
 
 
 def _executable() -> str:
@@ -91,8 +90,7 @@ def check_arguments(board: str, seconds: float, avr: str, variant: str, seed: in
     if variant == "corrected" and board != "seashell":
         raise ValueError(f"variant: 'corrected' is not available for board {board!r}: only the "
                          "seashell board has a corrected program")
-    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= seed <= SEED_MAX:
-        raise ValueError(f"seed: expected an integer in [0, {SEED_MAX}], got {seed!r}")
+    _checks.seed("seed", seed)
 
 
 def read_buffers(path: str | os.PathLike, board: str = "seashell"):
