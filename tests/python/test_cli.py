@@ -196,3 +196,13 @@ def test_python_m_pretouch_is_the_same_cli(tmp_path):
     r = subprocess.run([sys.executable, "-m", "pretouch.firmware.cosim", "--board", "optical",
                         "--variant", "corrected"], capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "pretouch cosim: error: variant" in r.stderr
+
+
+def test_render_through_the_cli_creates_its_folder(tmp_path, capsys):
+    scene = os.path.join(os.path.dirname(__file__), "..", "..", "scenes", "coffee_press.toml")
+    out = tmp_path / "a" / "b"
+    assert main(["render", scene, "--output", str(out), "--seed", "4294967295"]) == 0
+    captured = capsys.readouterr()
+    assert captured.out.startswith("wrote ") and "rendering" in captured.err  # progress on stderr
+    for name in ("scene.png", "depth.png", "cloud.png", "cloud.pcd"):
+        assert (out / name).stat().st_size > 0, name
