@@ -229,7 +229,28 @@ void pybind_dsp(py::module_& m) {
           "estimator", [](const SeashellConfig& c) { return peak_estimator_name(c.estimator); },
           [](SeashellConfig& c, const std::string& s) { c.estimator = parse_peak_estimator(s); })
       .def_readwrite("jacobsen_k", &SeashellConfig::jacobsen_k)
+      .def_readwrite("symmetric_window", &SeashellConfig::symmetric_window)
+      .def_readwrite("integer_bin_width", &SeashellConfig::integer_bin_width)
+      .def_readwrite("truncated_band_bins", &SeashellConfig::truncated_band_bins)
+      .def_readwrite("jacobsen_centre_bug", &SeashellConfig::jacobsen_centre_bug)
+      .def_property_readonly("reading_bin_width",
+                             [](const SeashellConfig& c) { return reading_bin_width(c); },
+                             "Bin width the readings are expressed in [Hz].")
+      .def_property_readonly(
+          "band_bins",
+          [](const SeashellConfig& c) {
+            validate(c);
+            const auto [first, last] = band_bins(c);
+            return py::make_tuple(first, last);
+          },
+          "First and last (inclusive) bins of the peak search band.")
       .def("validate", [](const SeashellConfig& c) { validate(c); });
+
+  m.def("seashell_preset", &seashell_preset, py::arg("name"),
+        "A named SeashellConfig: 'thesis', 'deployed_usb' or 'deployed_pr2'.");
+  m.def("seashell_preset_names", &seashell_preset_names);
+  m.def("default_noverlap", &default_noverlap, py::arg("nperseg"),
+        "int(0.7 x nperseg) [samples], the default Welch overlap.");
 
   py::class_<SeashellEstimator>(m, "SeashellEstimator")
       .def(py::init<const SeashellConfig&, double>(), py::arg("config"), py::arg("start_time") = 0.0)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "pretouch/dsp/seashell_estimator.hpp"
@@ -138,4 +139,45 @@ TEST(SeashellEstimator, AllFiniteScan) {
   EXPECT_FALSE(all_finite(x.data(), x.size()));
   x[12] = 1e308;
   EXPECT_TRUE(all_finite(x.data(), x.size()));
+}
+
+TEST(SeashellPresets, DeployedNodesArithmetic) {
+  const SeashellConfig thesis = seashell_preset("thesis");
+  EXPECT_FALSE(thesis.symmetric_window || thesis.integer_bin_width || thesis.truncated_band_bins ||
+               thesis.jacobsen_centre_bug);
+  const SeashellConfig pr2 = seashell_preset("deployed_pr2");
+  EXPECT_EQ(pr2.samples_per_reading, 1524u);
+  EXPECT_EQ(pr2.noverlap, 716u);
+  EXPECT_EQ(pr2.smoothing_width, 61u);
+  EXPECT_DOUBLE_EQ(reading_bin_width(pr2), 34.0);  // 35738 / 1024 in Python 2
+  EXPECT_EQ(band_bins(pr2), std::make_pair(std::size_t{176}, std::size_t{351}));
+  const SeashellConfig usb = seashell_preset("deployed_usb");
+  EXPECT_EQ(usb.noverlap, 717u);
+  EXPECT_DOUBLE_EQ(reading_bin_width(usb), 44100.0 / 1024.0);
+  EXPECT_EQ(band_bins(usb), std::make_pair(std::size_t{139}, std::size_t{277}));
+  EXPECT_EQ(band_bins(thesis), std::make_pair(std::size_t{140}, std::size_t{278}));
+  EXPECT_THROW(seashell_preset("ros"), std::invalid_argument);
+  // A tone over noise: the offset is the slipped form of the smoothed spectrum's three
+  // bins, small (the centre's |X0| = 10^(dB0/2) dwarfs the sides), read in 34 Hz bins.
+  SeashellEstimator e(pr2);
+  const Channels c = tone_over_noise(1524, 9000.0, pr2.sample_rate, 5);
+  const SeashellReading r = e.process_block(c.sensing.data(), c.reference.data(), 0.0);
+  const auto k = static_cast<std::size_t>(std::round(r.peak_bin));
+  const std::vector<double>& sm = e.last_spectra().smoothed;
+  EXPECT_EQ(k, static_cast<std::size_t>(std::max_element(sm.begin() + 176, sm.begin() + 352) - sm.begin()));
+  EXPECT_NEAR(r.peak_bin - static_cast<double>(k),
+              refine_jacobsen_centre_bug(sm[k - 1], sm[k], sm[k + 1], 1.36), 1e-12);
+  EXPECT_LT(std::abs(r.peak_bin - static_cast<double>(k)), 1e-3);
+  // A line smoothed flat over 61 bins is a 61-bin plateau: the maximum lies on it.
+  EXPECT_NEAR(r.frequency, 9000.0 * 34.0 / (35738.0 / 1024.0), 30 * 34.0);
+  EXPECT_DOUBLE_EQ(r.frequency, r.peak_bin * 34.0);
+}
+
+TEST(SeashellPresets, JacobsenCentreSlipClosedForm) {
+  // Sides at 10 dB and 4 dB, centre at 12 dB: |X0| = sqrt(10^12) = 1e6.
+  const double m = std::sqrt(std::pow(10.0, 0.4)), p = std::sqrt(10.0);
+  EXPECT_DOUBLE_EQ(refine_jacobsen_centre_bug(4.0, 12.0, 10.0, 1.36),
+                   1.36 * (p - m) / (m + 1e6 + p));
+  EXPECT_LT(std::abs(refine_jacobsen_centre_bug(4.0, 12.0, 10.0, 1.36)), 3e-6);
+  EXPECT_EQ(refine_jacobsen_centre_bug(0.0, 700.0, 0.0, 1.36), 0.0);  // |X0| overflows
 }

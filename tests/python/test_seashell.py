@@ -118,7 +118,7 @@ def test_config_errors_name_the_field(changes, message):
 def test_presets():
     assert SeashellConfig.preset("thesis") == SeashellConfig()
     pr2 = SeashellConfig.preset("deployed_pr2")
-    assert pr2.sample_rate == 35738.0 and pr2.reading_rate == pytest.approx(34.9, abs=0.05)
+    assert pr2.sample_rate == 35738.0 and pr2.reading_rate == pytest.approx(35738 / 1524)
     assert SeashellConfig().reading_rate == pytest.approx(21.53, abs=0.01)  # thesis: ~20 Hz
     with pytest.raises(ValueError, match="name must be one of"):
         SeashellConfig.preset("ros")

@@ -159,9 +159,10 @@ def test_bad_input_raises_value_error_naming_the_parameter():
 
 def test_pr2_rate_runs_through_the_dsp():
     s = SENSOR.replace(sample_rate=35738.0)
-    rec = simulate([QuietRoom(), BandLimitedNoise(psd=3e-11)], 4e-3, n=1024 * 20, sensor=s, seed=2)
+    rec = simulate([QuietRoom(), BandLimitedNoise(psd=3e-11)], 4e-3, n=1524 * 20, sensor=s, seed=2)
     r = rec.readings(SeashellConfig.preset("deployed_pr2"))
-    assert len(r) == 20 and np.all((r.frequency > 6000) & (r.frequency < 17869))
+    # Bins 176..351 of 34 Hz (the node's slice of 6-12 kHz), refined by under a bin.
+    assert len(r) == 20 and np.all((r.frequency >= 176 * 34 - 34) & (r.frequency < 352 * 34))
 
 
 def test_cnr_of_a_short_run_improves_with_stimulus():

@@ -71,6 +71,14 @@ double refine_peak(double left, double centre, double right, SpectrumScale scale
   return 0.0;
 }
 
+double refine_jacobsen_centre_bug(double left_db, double centre_db, double right_db, double k) {
+  const double m = std::sqrt(std::pow(10.0, left_db / 10.0));
+  const double c = std::sqrt(std::pow(10.0, centre_db));  // the slip: no / 10
+  const double p = std::sqrt(std::pow(10.0, right_db / 10.0));
+  const double delta = k * (p - m) / (m + c + p);
+  return std::isfinite(delta) ? delta : 0.0;
+}
+
 Peak find_peak(const double* spectrum, std::size_t n, std::size_t first, std::size_t last,
                SpectrumScale scale, PeakEstimator estimator, double jacobsen_k) {
   if (n == 0) fail_argument("spectrum", "non-empty", n);

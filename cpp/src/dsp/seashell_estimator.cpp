@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <tuple>
 
 #include "pretouch/common/check.hpp"
 #include "pretouch/dsp/metrics.hpp"
@@ -14,7 +15,7 @@ WelchConfig welch_config(const SeashellConfig& c) {
   validate(c);
   WelchConfig w;
   w.fs = c.sample_rate;
-  w.window = make_window(c.window, c.nperseg, true);
+  w.window = make_window(c.window, c.nperseg, /*periodic=*/!c.symmetric_window);
   w.noverlap = c.noverlap;
   w.nfft = c.nfft;
   w.detrend = c.detrend;
@@ -62,20 +63,88 @@ void validate(const SeashellConfig& c) {
     rule << "<= the Nyquist frequency " << nyquist << " Hz";
     fail_argument("band_high", rule.str().c_str(), c.band_high);
   }
-  const double df = c.sample_rate / static_cast<double>(c.nfft);
-  if (std::floor(c.band_high / df) < std::ceil(c.band_low / df))
+  if (c.integer_bin_width && c.sample_rate < static_cast<double>(c.nfft))
+    fail_argument("integer_bin_width", "used with sample_rate >= nfft (a bin width of at least 1 Hz)",
+                  "true");
+  if (c.jacobsen_centre_bug && c.estimator != PeakEstimator::Jacobsen)
+    fail_argument("jacobsen_centre_bug", "used with estimator 'jacobsen'", "true");
+  if (c.jacobsen_centre_bug && c.subtraction != SubtractionMode::Decibel)
+    fail_argument("jacobsen_centre_bug", "used with decibel subtraction (it reads dB values)",
+                  "true");
+  const auto [first, last] = band_bins(c);
+  if (last < first)
     fail_argument("band_low", "a band wide enough to hold one frequency bin", c.band_low);
   require_positive("jacobsen_k", c.jacobsen_k);
+}
+
+double reading_bin_width(const SeashellConfig& c) {
+  const double df = c.sample_rate / static_cast<double>(c.nfft);
+  return c.integer_bin_width ? std::floor(df) : df;
+}
+
+std::pair<std::size_t, std::size_t> band_bins(const SeashellConfig& c) {
+  const double df = reading_bin_width(c);
+  const std::size_t n_bins = c.nfft / 2 + 1;
+  double first = 0.0, last = 0.0;
+  if (c.truncated_band_bins) {
+    // The nodes' Pxx[int(low / df):int(high / df)], an exclusive end.
+    first = std::floor(c.band_low / df);
+    last = std::floor(c.band_high / df) - 1.0;
+  } else {
+    // Every bin whose frequency lies in the band; the 1e-9 keeps an edge that falls on a
+    // bin (6000 Hz at df = 10 Hz) inside despite rounding.
+    first = std::ceil(c.band_low / df - 1e-9);
+    last = std::floor(c.band_high / df + 1e-9);
+  }
+  last = std::min(last, static_cast<double>(n_bins - 1));
+  if (last < first) return {1, 0};  // empty: validate() names it
+  return {static_cast<std::size_t>(first), static_cast<std::size_t>(last)};
+}
+
+std::vector<std::string> seashell_preset_names() {
+  return {"thesis", "deployed_usb", "deployed_pr2"};
+}
+
+SeashellConfig seashell_preset(const std::string& name) {
+  SeashellConfig c;  // the thesis's text
+  if (name == "thesis") return c;
+  if (name != "deployed_usb" && name != "deployed_pr2")
+    fail_argument("name", "one of 'thesis', 'deployed_usb', 'deployed_pr2'", "'" + name + "'");
+  // Shared by both nodes (docs/reference.md section 1): matplotlib's mlab.psd with
+  // window_hanning (symmetric), mean detrend, dB subtraction, a flat moving average,
+  // 6-12 kHz searched as a Python slice of bins, Jacobsen with the centre-bin slip.
+  c.symmetric_window = true;
+  c.detrend = Detrend::Constant;
+  c.subtraction = SubtractionMode::Decibel;
+  c.band_low = 6000.0;
+  c.band_high = 12000.0;
+  c.estimator = PeakEstimator::Jacobsen;
+  c.jacobsen_k = kJacobsenHann;
+  c.truncated_band_bins = true;
+  c.jacobsen_centre_bug = true;
+  if (name == "deployed_usb") {
+    c.sample_rate = 44100.0;
+    c.samples_per_reading = 2200;  // one PyAudio chunk
+    // 0.7 x 1024 = 716.8 as a float: segment starts floor(k x 307.2) = 0, 307, 614, 921,
+    // the same four as noverlap 717 gives in a 2,200-sample block.
+    c.noverlap = 717;
+    c.smoothing_width = 51;
+    c.integer_bin_width = false;  // 44100 / 1024 in floats
+  } else {
+    c.sample_rate = 35738.0;          // PicoBlaze timer B at 28 us per frame
+    c.samples_per_reading = 6 * 254;  // six EtherCAT messages of 254 samples per channel
+    c.noverlap = default_noverlap(c.nperseg);  // int(0.7 x 1024) = 716
+    c.smoothing_width = 61;
+    c.integer_bin_width = true;  // 35738 / 1024 = 34 in Python 2
+  }
+  return c;
 }
 
 SeashellEstimator::SeashellEstimator(const SeashellConfig& config, double start_time)
     : config_(config), welch_(welch_config(config)), start_time_(start_time) {
   require_finite("start_time", start_time);
   frequencies_ = welch_.frequencies();
-  const double df = config_.sample_rate / static_cast<double>(config_.nfft);
-  band_first_ = static_cast<std::size_t>(std::ceil(config_.band_low / df - 1e-9));
-  band_last_ = std::min(frequencies_.size() - 1,
-                        static_cast<std::size_t>(std::floor(config_.band_high / df + 1e-9)));
+  std::tie(band_first_, band_last_) = band_bins(config_);
   const std::size_t bins = frequencies_.size();
   spectra_.reference.assign(bins, 0.0);
   spectra_.sensing.assign(bins, 0.0);
@@ -104,12 +173,19 @@ SeashellReading SeashellEstimator::run_pipeline(const double* sensing, const dou
                  spectra_.smoothed.data());
   const bool decibel = config_.subtraction == SubtractionMode::Decibel;
   const SpectrumScale scale = decibel ? SpectrumScale::Decibel : SpectrumScale::Power;
-  const Peak peak = find_peak(spectra_.smoothed.data(), bins, band_first_, band_last_, scale,
-                              config_.estimator, config_.jacobsen_k);
+  // With the nodes' slip the refinement is theirs, transcribed; otherwise find_peak's.
+  const bool slip = config_.jacobsen_centre_bug;
+  Peak peak = find_peak(spectra_.smoothed.data(), bins, band_first_, band_last_, scale,
+                        slip ? PeakEstimator::None : config_.estimator, config_.jacobsen_k);
+  if (slip && peak.bin > 0 && peak.bin + 1 < bins) {
+    const double* s = spectra_.smoothed.data();
+    peak.offset = refine_jacobsen_centre_bug(s[peak.bin - 1], s[peak.bin], s[peak.bin + 1],
+                                             config_.jacobsen_k);
+  }
   SeashellReading reading;
   reading.time = time;
   reading.peak_bin = peak.position();
-  reading.frequency = reading.peak_bin * config_.sample_rate / static_cast<double>(config_.nfft);
+  reading.frequency = reading.peak_bin * reading_bin_width(config_);
   reading.peak_value = peak.value;
   if (decibel) {
     reading.snr = spectrum_snr(spectra_.smoothed.data(), bins);

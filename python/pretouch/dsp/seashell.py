@@ -8,8 +8,10 @@ Presets
 -------
 ``SeashellConfig()`` follows the thesis text (44.1 kHz, N = 2048, 1024-point Hann
 segments with 70 % overlap, 6-12 kHz band). ``SeashellConfig.preset("deployed_usb")`` and
-``SeashellConfig.preset("deployed_pr2")`` give the authors' deployed code's values
-(shared/reference/facts.md section 1) so the two can be compared.
+``SeashellConfig.preset("deployed_pr2")`` reproduce the authors' deployed nodes' arithmetic
+reading for reading (docs/reference.md section 1), each of their quirks a named flag, so
+the two can be compared. Every default and preset is defined once, in the C++
+``pretouch::dsp::SeashellConfig``; this module reads them from the binding.
 """
 
 from __future__ import annotations
@@ -26,9 +28,15 @@ from .._core import dsp as _dsp
 ESTIMATORS = ("none", "jacobsen", "grandke", "log_parabolic")
 
 
+#: The C++ default-built config: the one home of every default below.
+_DEFAULT = _dsp.SeashellConfig()
+
+
 @dataclass(frozen=True)
 class SeashellConfig:
     """Parameters of the seashell reading pipeline.
+
+    Every default is read from the C++ ``SeashellConfig`` (the thesis's text).
 
     Parameters
     ----------
@@ -61,20 +69,37 @@ class SeashellConfig:
         (``python -m pretouch.analysis.peak_bias``); "jacobsen" is the thesis's eq. (3.20).
     jacobsen_k : float
         K of eq. (3.20), 1.36 for Hann.
+    symmetric_window : bool
+        Taper with the symmetric window (``numpy.hanning``, as the deployed nodes'
+        ``matplotlib.mlab.window_hanning``) instead of scipy's periodic one.
+    integer_bin_width : bool
+        Express readings in bins of ``floor(sample_rate / nfft)`` Hz, as the PR2 node's
+        Python 2 integer division (34 Hz instead of 34.90 Hz at 35,738 Hz).
+    truncated_band_bins : bool
+        Search bins ``int(low / df)`` to ``int(high / df) - 1`` (the nodes' slice)
+        instead of the bins whose frequency lies in the band.
+    jacobsen_centre_bug : bool
+        Jacobsen refinement with the nodes' slip, the centre magnitude ``sqrt(10**dB)``
+        instead of ``sqrt(10**(dB / 10))``: in effect no refinement. Needs
+        ``estimator="jacobsen"`` and decibel subtraction.
     """
 
-    sample_rate: float = 44100.0
-    samples_per_reading: int = 2048
-    nperseg: int = 1024
+    sample_rate: float = _DEFAULT.sample_rate
+    samples_per_reading: int = _DEFAULT.samples_per_reading
+    nperseg: int = _DEFAULT.nperseg
     noverlap: int | None = None
     nfft: int | None = None
-    window: str = "hann"
-    detrend: str = "constant"
-    subtraction: str = "decibel"
-    smoothing_width: int = 51
-    band: tuple = (6000.0, 12000.0)
-    estimator: str = "log_parabolic"
-    jacobsen_k: float = 1.36
+    window: str = _DEFAULT.window
+    detrend: str = _DEFAULT.detrend
+    subtraction: str = _DEFAULT.subtraction
+    smoothing_width: int = _DEFAULT.smoothing_width
+    band: tuple = (_DEFAULT.band_low, _DEFAULT.band_high)
+    estimator: str = _DEFAULT.estimator
+    jacobsen_k: float = _DEFAULT.jacobsen_k
+    symmetric_window: bool = _DEFAULT.symmetric_window
+    integer_bin_width: bool = _DEFAULT.integer_bin_width
+    truncated_band_bins: bool = _DEFAULT.truncated_band_bins
+    jacobsen_centre_bug: bool = _DEFAULT.jacobsen_centre_bug
 
     def __post_init__(self) -> None:
         self._native()  # validates every field, naming the first bad one
@@ -84,26 +109,56 @@ class SeashellConfig:
         """Readings per second F = sample_rate / samples_per_reading [Hz] (eq. 3.22)."""
         return self.sample_rate / self.samples_per_reading
 
+    @property
+    def reading_bin_width(self) -> float:
+        """Bin width the readings are expressed in [Hz] (``floor`` with integer_bin_width)."""
+        return self._native().reading_bin_width
+
+    @property
+    def band_bins(self) -> tuple:
+        """First and last (inclusive) bins of the peak search band."""
+        return tuple(self._native().band_bins)
+
+    @staticmethod
+    def preset_names() -> tuple:
+        """Names :meth:`preset` accepts."""
+        return tuple(_dsp.seashell_preset_names())
+
     @classmethod
     def preset(cls, name: str) -> "SeashellConfig":
         """Named parameter sets: "thesis", "deployed_usb", "deployed_pr2".
 
-        "deployed_pr2" is the PR2 gripper path: 35,738 Hz per channel (PicoBlaze timer B at
-        28 us), 1024 samples per channel per reading, 61-bin smoothing, 6-20 kHz band.
-        "deployed_usb" is the USB audio path: 44.1 kHz, 2200-frame blocks, 51-bin
-        smoothing, 6-12 kHz, Jacobsen refinement.
+        "deployed_usb" is the authors' USB audio node: 44,100 Hz, 2,200-frame blocks,
+        noverlap 717 (their float 716.8, truncated in slicing), 51-bin smoothing.
+        "deployed_pr2" is the PR2 gripper node: 35,738 Hz per channel (PicoBlaze timer B
+        at 28 us), 6 x 254 = 1,524 samples per reading, 61-bin smoothing, bin width
+        35738 // 1024 = 34 Hz. Both: symmetric Hann, mean detrend, dB subtraction,
+        6-12 kHz searched as ``Pxx[int(6000 / df):int(12000 / df)]``, and Jacobsen with
+        the centre-bin slip. The presets are defined in C++ (``seashell_preset``).
+
+        Raises
+        ------
+        ValueError
+            An unknown name.
         """
-        presets = {
-            "thesis": cls(),
-            "deployed_usb": cls(samples_per_reading=2200, smoothing_width=51,
-                                band=(6000.0, 12000.0), estimator="jacobsen"),
-            "deployed_pr2": cls(sample_rate=35738.0, samples_per_reading=1024,
-                                smoothing_width=61, band=(6000.0, 17869.0),
-                                estimator="jacobsen"),
-        }
-        if name not in presets:
-            raise ValueError(f"name must be one of {sorted(presets)}, got {name!r}")
-        return presets[name]
+        if not isinstance(name, str):
+            raise ValueError(f"name must be one of {list(cls.preset_names())}, got {name!r}")
+        return cls._from_native(_dsp.seashell_preset(name))
+
+    @classmethod
+    def _from_native(cls, c: "_dsp.SeashellConfig") -> "SeashellConfig":
+        # noverlap and nfft stay None where they equal what None means, so that
+        # preset("thesis") == SeashellConfig().
+        noverlap = None if c.noverlap == _dsp.default_noverlap(c.nperseg) else c.noverlap
+        nfft = None if c.nfft == c.nperseg else c.nfft
+        return cls(sample_rate=c.sample_rate, samples_per_reading=c.samples_per_reading,
+                   nperseg=c.nperseg, noverlap=noverlap, nfft=nfft, window=c.window,
+                   detrend=c.detrend, subtraction=c.subtraction,
+                   smoothing_width=c.smoothing_width, band=(c.band_low, c.band_high),
+                   estimator=c.estimator, jacobsen_k=c.jacobsen_k,
+                   symmetric_window=c.symmetric_window, integer_bin_width=c.integer_bin_width,
+                   truncated_band_bins=c.truncated_band_bins,
+                   jacobsen_centre_bug=c.jacobsen_centre_bug)
 
     def replace(self, **changes) -> "SeashellConfig":
         """A copy with some fields changed (validated)."""
@@ -114,7 +169,7 @@ class SeashellConfig:
         c.sample_rate = _checks.positive_float("sample_rate", self.sample_rate)
         c.samples_per_reading = _checks.positive_int("samples_per_reading", self.samples_per_reading)
         c.nperseg = _checks.positive_int("nperseg", self.nperseg)
-        c.noverlap = (int(0.7 * c.nperseg) if self.noverlap is None
+        c.noverlap = (_dsp.default_noverlap(c.nperseg) if self.noverlap is None
                       else _checks.positive_int("noverlap", self.noverlap, minimum=0))
         c.nfft = c.nperseg if self.nfft is None else _checks.positive_int("nfft", self.nfft)
         c.window = self.window
@@ -129,6 +184,12 @@ class SeashellConfig:
         c.band_high = _checks.positive_float("band_high", high)
         c.estimator = self.estimator
         c.jacobsen_k = _checks.positive_float("jacobsen_k", self.jacobsen_k)
+        for flag in ("symmetric_window", "integer_bin_width", "truncated_band_bins",
+                     "jacobsen_centre_bug"):
+            value = getattr(self, flag)
+            if not isinstance(value, (bool, np.bool_)):
+                raise ValueError(f"{flag} must be True or False, got {value!r}")
+            setattr(c, flag, bool(value))
         c.validate()
         return c
 
@@ -334,7 +395,8 @@ def moving_average(spectrum, width: int) -> np.ndarray:
 
 
 def find_peak(spectrum, band_bins: tuple, scale: str = "decibel",
-              estimator: str = "log_parabolic", jacobsen_k: float = 1.36) -> float:
+              estimator: str = _DEFAULT.estimator,
+              jacobsen_k: float = _DEFAULT.jacobsen_k) -> float:
     """Refined peak position [bins] of the largest value in bins ``band_bins = (first, last)``.
 
     Parameters
@@ -355,7 +417,7 @@ def find_peak(spectrum, band_bins: tuple, scale: str = "decibel",
 
 
 def refine_peak(left: float, centre: float, right: float, scale: str = "power",
-                estimator: str = "jacobsen", jacobsen_k: float = 1.36) -> float:
+                estimator: str = "jacobsen", jacobsen_k: float = _DEFAULT.jacobsen_k) -> float:
     """Sub-bin offset of a maximum from three consecutive spectrum values.
 
     ``"jacobsen"`` is eq. (3.20) on magnitudes; ``"grandke"`` is exact for a pure tone

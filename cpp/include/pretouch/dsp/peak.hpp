@@ -55,4 +55,13 @@ Peak find_peak(const double* spectrum, std::size_t n, std::size_t first, std::si
 double refine_peak(double left, double centre, double right, SpectrumScale scale,
                    PeakEstimator estimator, double jacobsen_k = kJacobsenHann);
 
+/// The deployed nodes' Jacobsen refinement on dB values, transcribed with their slip
+/// (docs/reference.md section 1): |X+-| = sqrt(10^(dB+-/10)) but |X0| = sqrt(10^dB0),
+/// delta = k (|X+| - |X-|) / (|X-| + |X0| + |X+|), not clamped. On a peak a few dB above
+/// zero |X0| dwarfs the sides and delta is about 1e-9 bins. Returns 0 where the
+/// arithmetic overflows (|X0| infinite), as the limit of the formula.
+/// \param left_db, centre_db, right_db consecutive spectrum values [dB]
+/// \param k Jacobsen's constant (1.36 for Hann)
+double refine_jacobsen_centre_bug(double left_db, double centre_db, double right_db, double k);
+
 }  // namespace pretouch::dsp

@@ -17,6 +17,8 @@
 /// nothing (the caller's output vector may grow).
 
 #include <cstddef>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "pretouch/dsp/peak.hpp"
@@ -26,13 +28,29 @@
 
 namespace pretouch::dsp {
 
+/// Welch overlap as a fraction of the segment (thesis 3.3.5: 70 %).
+inline constexpr double kOverlapRatio = 0.7;
+
+/// The default overlap for a segment of `nperseg` samples: int(0.7 x nperseg), truncated as
+/// scipy and the deployed code do (716 for 1024) [samples].
+constexpr std::size_t default_noverlap(std::size_t nperseg) {
+  return static_cast<std::size_t>(kOverlapRatio * static_cast<double>(nperseg));
+}
+
+/// Every parameter of the reading pipeline. A default-built config is the thesis's text
+/// (preset "thesis"); seashell_preset() gives the deployed nodes' arithmetic. The bindings
+/// and the Python package read their defaults from a default-built config.
 struct SeashellConfig {
   double sample_rate = 44100.0;           ///< Fs per channel [Hz] (thesis 3.3.3)
   std::size_t samples_per_reading = 2048; ///< N samples per channel per reading (3.3.5)
   std::size_t nperseg = 1024;             ///< Welch segment [samples] (the thesis's NFFT)
-  std::size_t noverlap = 716;             ///< int(0.7 * nperseg) [samples]
+  std::size_t noverlap = default_noverlap(1024);  ///< Welch overlap [samples]
   std::size_t nfft = 1024;                ///< FFT length [samples], >= nperseg
   WindowType window = WindowType::Hann;
+  /// Taper each segment with the symmetric window (numpy.hanning: 0.5 - 0.5 cos(2 pi n /
+  /// (M - 1))) instead of the periodic, DFT-even one that scipy.signal.welch uses. The
+  /// deployed nodes tapered with matplotlib's window_hanning, which is numpy.hanning.
+  bool symmetric_window = false;
   Detrend detrend = Detrend::Constant;
   SubtractionMode subtraction = SubtractionMode::Decibel;
   std::size_t smoothing_width = 51;       ///< moving average [bins], odd; 1 = none
@@ -40,10 +58,51 @@ struct SeashellConfig {
   double band_high = 12000.0;             ///< peak search band upper edge [Hz], <= Fs/2
   PeakEstimator estimator = PeakEstimator::LogParabolic;
   double jacobsen_k = kJacobsenHann;      ///< K of eq. (3.20)
+
+  // The deployed nodes' arithmetic (docs/reference.md section 1; docs/decisions.md,
+  // "Deployed presets"). Each is off in the thesis configuration and on in both deployed
+  // presets, so that the deployed readings can be reproduced reading for reading.
+
+  /// Read frequencies with the bin width floor(Fs / nfft) [Hz], as the PR2 node's Python 2
+  /// integer division RATE / NSAMPLES (35738 / 1024 = 34 Hz, not 34.90 Hz: every reading
+  /// 2.58 % low). It sets the band's bins and the reading's frequency; the spectra's own
+  /// bin frequencies stay Fs / nfft. Needs Fs >= nfft.
+  bool integer_bin_width = false;
+  /// Search bins int(band_low / df) to int(band_high / df) - 1, df the reading bin width
+  /// (the nodes' slice Pxx[min_k:max_k]), instead of the bins whose frequency lies in
+  /// [band_low, band_high].
+  bool truncated_band_bins = false;
+  /// Jacobsen refinement with the nodes' centre-bin slip: the side magnitudes are
+  /// sqrt(10^(dB/10)) but the centre one sqrt(10^dB) (a missing /10), so the offset is
+  /// about 1e-9 bins on a peak of a few dB or more: in effect no refinement. Not clamped,
+  /// as the nodes did not clamp. Needs estimator = Jacobsen and decibel subtraction.
+  bool jacobsen_centre_bug = false;
 };
 
-/// Throws std::invalid_argument naming the first bad field.
+/// Throws InputError naming the first bad field.
 void validate(const SeashellConfig& config);
+
+/// Bin width the readings are expressed in [Hz]: Fs / nfft, or floor(Fs / nfft) with
+/// integer_bin_width.
+double reading_bin_width(const SeashellConfig& config);
+
+/// First and last (inclusive) bins of the peak search band of a valid config.
+std::pair<std::size_t, std::size_t> band_bins(const SeashellConfig& config);
+
+/// Names seashell_preset() accepts: "thesis", "deployed_usb", "deployed_pr2".
+std::vector<std::string> seashell_preset_names();
+
+/// A named parameter set (InputError naming `name` for an unknown one):
+/// - "thesis": the default-built config (the thesis's text).
+/// - "deployed_usb": the authors' USB audio node, 44,100 Hz, 2,200-frame blocks, noverlap
+///   717 (their float overlap 0.7 x 1024 = 716.8 truncated in slicing: segments every
+///   307 samples), symmetric Hann, 51-bin flat smoothing, 6-12 kHz, Jacobsen with the
+///   centre-bin slip, truncated band bins, bin width 44100 / 1024 in floats.
+/// - "deployed_pr2": the PR2 gripper node, 35,738 Hz (PicoBlaze timer B at 28 us),
+///   6 messages x 254 = 1,524 samples per reading, noverlap 716, symmetric Hann, 61-bin
+///   flat smoothing, 6-12 kHz, Jacobsen with the centre-bin slip, truncated band bins,
+///   bin width 35738 / 1024 = 34 Hz by integer division.
+SeashellConfig seashell_preset(const std::string& name);
 
 struct SeashellReading {
   double time = 0.0;        ///< time of the block's end, start_time + samples / Fs [s]
