@@ -90,22 +90,36 @@ double wall_attenuation(const PipeGeometry& g, double f) {
   return 2.95e-5 * std::sqrt(f) / g.radius;
 }
 
+namespace {
+// (ka)^2 / (4 L_eff): an unflanged opening reflects |R| = exp(-(ka)^2 / 2), spread over
+// the round trip 2 L_eff.
+double radiation_loss(const PipeGeometry& g, double f, double l_eff) {
+  const double ka = wavenumber(g, f) * g.radius;
+  return ka * ka / (4.0 * l_eff);
+}
+}  // namespace
+
 double radiation_attenuation(const PipeGeometry& g, double f, double h, double d) {
   require_non_negative("frequency", f);
-  const double ka = wavenumber(g, f) * g.radius;
-  return ka * ka / (4.0 * effective_length(g, h, d));
+  return radiation_loss(g, f, effective_length(g, h, d));
 }
 
-std::pair<double, double> transfer_function(const PipeGeometry& g, double f, double h, double d,
-                                            double extra) {
+std::pair<double, double> cavity_transfer_function(const PipeGeometry& g, double f, double l_eff,
+                                                   double extra) {
   require_non_negative("extra_attenuation", extra);
-  const double l_eff = effective_length(g, h, d);
-  const double alpha = wall_attenuation(g, f) + radiation_attenuation(g, f, h, d) + extra;
+  require_positive("effective_length", l_eff);
+  const double alpha = wall_attenuation(g, f) + radiation_loss(g, f, l_eff) + extra;
   // cos(x - j y) = cos x cosh y + j sin x sinh y, with x = k L_eff, y = alpha L_eff.
   const double x = wavenumber(g, f) * l_eff, y = alpha * l_eff;
   const double re = std::cos(x) * std::cosh(y), im = std::sin(x) * std::sinh(y);
   const double norm = re * re + im * im;  // > 0: sinh(y) > 0 whenever cos(x) = 0
   return {re / norm, -im / norm};
+}
+
+std::pair<double, double> transfer_function(const PipeGeometry& g, double f, double h, double d,
+                                            double extra) {
+  require_non_negative("extra_attenuation", extra);
+  return cavity_transfer_function(g, f, effective_length(g, h, d), extra);
 }
 
 DesignCheck check_design(const PipeGeometry& g, double h, double d) {

@@ -7,7 +7,6 @@
 
 namespace pretouch::sim {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 double check_distance(double h) {
   if (std::isnan(h) || !(h > 0.0)) fail_argument("distance", "> 0 m (or +inf for no object)", h);
@@ -70,24 +69,17 @@ double material_attenuation(const ChainConfig& c, double h) {
 }
 
 namespace {
-// The acoustics model's H = 1 / cos(k L_eff), k = 2 pi f / c - j alpha, with the
-// material's effective length and added loss; the same expression as
-// acoustics::transfer_function (test_sim checks the two agree for a rigid object), but
-// with L_eff computed once per distance rather than once per frequency.
+// The acoustics model's H(f) (acoustics::cavity_transfer_function) with the material's
+// effective length and added loss, both computed once per distance rather than once per
+// frequency.
 struct CavityModel {
-  double l_eff, alpha_extra, c, radius;
+  double l_eff, alpha_extra;
   const acoustics::PipeGeometry* pipe;
   CavityModel(const ChainConfig& cfg, double h)
-      : l_eff(effective_length(cfg, h)), alpha_extra(material_attenuation(cfg, h)),
-        c(cfg.pipe.speed_of_sound), radius(cfg.pipe.radius), pipe(&cfg.pipe) {}
+      : l_eff(effective_length(cfg, h)), alpha_extra(material_attenuation(cfg, h)), pipe(&cfg.pipe) {}
   std::complex<double> operator()(double f) const {
-    const double k = 2.0 * kPi * f / c;
-    const double ka = k * radius;
-    const double alpha = acoustics::wall_attenuation(*pipe, f) + ka * ka / (4.0 * l_eff) + alpha_extra;
-    const double x = k * l_eff, y = alpha * l_eff;
-    const double re = std::cos(x) * std::cosh(y), im = std::sin(x) * std::sinh(y);
-    const double norm = re * re + im * im;
-    return {re / norm, -im / norm};
+    const auto [re, im] = acoustics::cavity_transfer_function(*pipe, f, l_eff, alpha_extra);
+    return {re, im};
   }
 };
 }  // namespace

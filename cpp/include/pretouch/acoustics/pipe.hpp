@@ -105,6 +105,18 @@ std::pair<double, double> transfer_function(const PipeGeometry& geometry, double
                                             double distance, double obstacle_radius,
                                             double extra_attenuation);
 
+/// The cavity's transfer function for a given effective length: the one home of H(f) =
+/// 1 / cos(k L_eff), k = 2 pi f / c - j alpha, alpha = wall_attenuation + (ka)^2 /
+/// (4 L_eff) + extra_attenuation. transfer_function() and the simulator's
+/// sim::cavity_response() (which shortens L_eff for a porous object) both call it.
+/// \param frequency [Hz], >= 0.
+/// \param effective_length L_eff [m], > 0.
+/// \param extra_attenuation additional loss [Np/m], >= 0.
+/// \return real and imaginary parts of H.
+std::pair<double, double> cavity_transfer_function(const PipeGeometry& geometry, double frequency,
+                                                   double effective_length,
+                                                   double extra_attenuation);
+
 /// Regime checks a designer wants to see for one operating point.
 struct DesignCheck {
   double frequency = 0.0;    ///< f0 at the operating point [Hz]
