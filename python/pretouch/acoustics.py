@@ -38,6 +38,10 @@ _TERMINATIONS = {
     "finite_flange": _acoustics.Termination.FINITE_FLANGE,
 }
 
+_TERMINATION_NAMES = {v: k for k, v in _TERMINATIONS.items()}
+#: The C++ default-built geometry: the one home of Pipe's defaults.
+_DEFAULT = _acoustics.PipeGeometry()
+
 #: End correction / radius of each termination without an obstacle.
 END_CORRECTION_FACTORS = {
     "unflanged": _acoustics.UNFLANGED_END_CORRECTION,
@@ -78,12 +82,12 @@ class Pipe:
         A parameter is not finite and positive, or the termination is unknown.
     """
 
-    length: float = 5e-3
-    radius: float = 2.5e-3
-    wall_thickness: float = 1.5e-3
-    termination: str = "unflanged"
+    length: float = _DEFAULT.length
+    radius: float = _DEFAULT.radius
+    wall_thickness: float = _DEFAULT.wall_thickness
+    termination: str = _TERMINATION_NAMES[_DEFAULT.termination]
     flange_radius: float | None = None
-    speed_of_sound: float = SPEED_OF_SOUND_20C
+    speed_of_sound: float = _DEFAULT.speed_of_sound
 
     def __post_init__(self) -> None:
         if self.termination not in _TERMINATIONS:
@@ -92,6 +96,15 @@ class Pipe:
         if self.termination == "finite_flange" and self.flange_radius is None:
             raise ValueError("flange_radius must be given for termination='finite_flange'")
         self._geometry().validate()
+
+    @classmethod
+    def _from_geometry(cls, g: "_acoustics.PipeGeometry") -> "Pipe":
+        """The Pipe of a C++ PipeGeometry."""
+        term = _TERMINATION_NAMES[g.termination]
+        return cls(length=g.length, radius=g.radius, wall_thickness=g.wall_thickness,
+                   termination=term,
+                   flange_radius=g.flange_radius if term == "finite_flange" else None,
+                   speed_of_sound=g.speed_of_sound)
 
     def _geometry(self) -> _acoustics.PipeGeometry:
         g = _acoustics.PipeGeometry()

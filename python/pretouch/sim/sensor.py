@@ -12,13 +12,16 @@ from .. import _checks
 from .._core import sim as _sim
 from ..acoustics import Pipe
 
+#: The C++ default-built chain: the one home of every SensorModel default.
+_DEFAULT = _sim.ChainConfig()
+
 #: The thesis's cavity as it sits in the fingertip (docs/simulator.md, "Cavity"): the 5 mm
 #: brass pipe (a = 2.5 mm) plus a 1.0 mm recess of the microphone's diaphragm behind the
 #: capsule's front face, opening in the fingertip's face (a finite flange of radius
 #: 5 mm, whose 2.5 mm annulus is the wall w of eq. 3.6). It reads 10.7 kHz at 10 mm
-#: (the thesis: about 10.7 kHz, Fig. 3.11) and 10.9 kHz in free space.
-SENSOR_PIPE = Pipe(length=6.0e-3, radius=2.5e-3, wall_thickness=2.5e-3,
-                   termination="finite_flange", flange_radius=5.0e-3)
+#: (the thesis: about 10.7 kHz, Fig. 3.11) and 10.9 kHz in free space. Defined in C++
+#: (ChainConfig::default_pipe).
+SENSOR_PIPE = Pipe._from_geometry(_sim.ChainConfig.default_pipe())
 #: The bare pipe of thesis 3.3.1 (unflanged, L = 5 mm): 13.1 kHz in free space.
 BARE_PIPE = Pipe(length=5.0e-3, radius=2.5e-3)
 
@@ -103,23 +106,23 @@ class SensorModel:
     """
 
     pipe: Pipe = field(default=SENSOR_PIPE)
-    obstacle_radius: float = 15.0e-3
+    obstacle_radius: float = _DEFAULT.obstacle_radius
     material: Material = field(default_factory=Material)
-    sample_rate: float = 44100.0
-    mic_sensitivity: float = 0.01778
-    mic_noise_density: float = 1.0e-7
-    amp_gain_db: float = 40.0
-    amp_noise_density: float = 30.0e-9
-    agc_threshold: float = 0.5
-    agc_attack: float = 1.1e-3
-    agc_release: float = 0.55
-    agc_max_reduction_db: float = 20.0
-    output_bias: float = 1.25
-    output_swing: float = 1.0
-    adc_bits: int = 8
-    adc_reference: float = 5.0
-    block: int = 256
-    taps: int = 512
+    sample_rate: float = _DEFAULT.sample_rate
+    mic_sensitivity: float = _DEFAULT.mic_sensitivity
+    mic_noise_density: float = _DEFAULT.mic_noise_density
+    amp_gain_db: float = _DEFAULT.amp_gain_db
+    amp_noise_density: float = _DEFAULT.amp_noise_density
+    agc_threshold: float = _DEFAULT.agc_threshold
+    agc_attack: float = _DEFAULT.agc_attack
+    agc_release: float = _DEFAULT.agc_release
+    agc_max_reduction_db: float = _DEFAULT.agc_max_reduction_db
+    output_bias: float = _DEFAULT.output_bias
+    output_swing: float = _DEFAULT.output_swing
+    adc_bits: int = _DEFAULT.adc_bits
+    adc_reference: float = _DEFAULT.adc_reference
+    block: int = _DEFAULT.block
+    taps: int = _DEFAULT.taps
 
     def __post_init__(self) -> None:
         self._native()
