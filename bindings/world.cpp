@@ -87,29 +87,27 @@ TriangleMesh mesh_arg(const py::handle& vertices, const py::handle& triangles, c
   return m;
 }
 
-py::dict grasp_out(const GraspResult& r) {
-  py::dict d;
-  d["outcome"] = to_string(r.outcome);
-  d["reason"] = r.reason;
-  d["object"] = r.object;
-  d["width"] = r.width;
-  auto v = [](const Eigen::Vector3d& x) {
-    py::array_t<double> a(3);
-    std::copy(x.data(), x.data() + 3, a.mutable_data());
-    return a;
-  };
-  d["contact_left"] = v(r.contact_left);
-  d["contact_right"] = v(r.contact_right);
-  d["normal_left"] = v(r.normal_left);
-  d["normal_right"] = v(r.normal_right);
-  d["cone_angle_left"] = r.cone_angle_left;
-  d["cone_angle_right"] = r.cone_angle_right;
-  d["friction"] = r.friction;
-  d["normal_force"] = r.normal_force;
-  d["squeeze"] = r.squeeze;
-  d["collision_box"] = r.collision.box;
-  d["collision_object"] = r.collision.hit ? py::object(py::int_(r.collision.object)) : py::object(py::none());
-  return d;
+// The four beams of one reading, bound as one object with a column per field.
+struct BeamReadings {
+  std::array<BeamReading, 4> beams;
+};
+template <typename T, typename F>
+py::array_t<T> beam_column(const BeamReadings& b, F field) {
+  py::array_t<T> a(4);
+  for (std::size_t i = 0; i < 4; ++i) a.mutable_data()[i] = static_cast<T>(field(b.beams[i]));
+  return a;
+}
+
+// One pad's reading with the grid's shape, so its elements cross as (x, z).
+struct PadReading {
+  PadPressure pad;
+  int elements_x = 0, elements_z = 0;
+};
+
+py::array_t<double> vec3_out(const Eigen::Vector3d& x) {
+  py::array_t<double> a(3);
+  std::copy(x.data(), x.data() + 3, a.mutable_data());
+  return a;
 }
 
 }  // namespace
@@ -363,13 +361,92 @@ void pybind_world(py::module_& m) {
         },
         py::arg("eye"), py::arg("target"), py::arg("up") = std::vector<double>{0.0, 0.0, 1.0});
 
+  // Parameter structs, bound field by field: the C++ defaults are the only ones, and
+  // Python reads them from default-built instances.
+  py::class_<GripperParams>(m, "GripperParams", "PR2-like gripper dimensions, wrist frame [m].")
+      .def(py::init<>())
+      .def_readwrite("palm_x_min", &GripperParams::palm_x_min)
+      .def_readwrite("palm_x_max", &GripperParams::palm_x_max, "the palm's front face [m]")
+      .def_readwrite("palm_half_y", &GripperParams::palm_half_y)
+      .def_readwrite("palm_half_z", &GripperParams::palm_half_z)
+      .def_readwrite("finger_x_min", &GripperParams::finger_x_min)
+      .def_readwrite("finger_x_max", &GripperParams::finger_x_max)
+      .def_readwrite("finger_thickness", &GripperParams::finger_thickness)
+      .def_readwrite("finger_half_z", &GripperParams::finger_half_z)
+      .def_readwrite("fingertip_x", &GripperParams::fingertip_x, "wrist to the pad centres [m]")
+      .def_readwrite("max_opening", &GripperParams::max_opening, "[m]")
+      .def("validate", &GripperParams::validate);
+
+  py::class_<Reachability>(m, "Reachability", "The arm's reach model (gripper.hpp).")
+      .def(py::init<>())
+      .def_property(
+          "shoulder", [](const Reachability& r) { return std::vector<double>{r.shoulder.x(), r.shoulder.y(), r.shoulder.z()}; },
+          [](Reachability& r, const py::handle& v) { r.shoulder = vec3_arg(v, "shoulder"); }, "[m], world")
+      .def_readwrite("min_reach", &Reachability::min_reach, "[m]")
+      .def_readwrite("max_reach", &Reachability::max_reach, "[m]")
+      .def_readwrite("min_height", &Reachability::min_height, "[m]")
+      .def_readwrite("max_height", &Reachability::max_height, "[m]")
+      .def_readwrite("max_back_angle", &Reachability::max_back_angle, "[rad]")
+      .def("validate", &Reachability::validate)
+      .def(
+          "check",
+          [](const Reachability& r, const py::handle& wrist) {
+            r.validate();
+            return r.check(pose_arg(wrist, "wrist"));
+          },
+          py::arg("wrist"), "Empty string when the wrist pose (4, 4) is reachable, else why not.");
+
+  py::class_<GraspParams>(m, "GraspParams", "How a grasp is executed (gripper.hpp).")
+      .def(py::init<>())
+      .def_readwrite("opening", &GraspParams::opening, "[m] while approaching")
+      .def_readwrite("pregrasp_distance", &GraspParams::pregrasp_distance, "[m]")
+      .def_readwrite("approach_step", &GraspParams::approach_step, "[m]")
+      .def_readwrite("effort", &GraspParams::effort, "[N]")
+      .def_readwrite("gravity", &GraspParams::gravity, "[m/s^2]")
+      .def_readwrite("torsion_radius", &GraspParams::torsion_radius, "[m]")
+      .def_readwrite("contact_tolerance", &GraspParams::contact_tolerance, "[m]")
+      .def_readwrite("pad_rays_x", &GraspParams::pad_rays_x)
+      .def_readwrite("pad_rays_z", &GraspParams::pad_rays_z)
+      .def("validate", &GraspParams::validate);
+
+  py::class_<GraspResult>(m, "GraspResult", "What a grasp did. Points [m], normals unit, world frame.")
+      .def_property_readonly("outcome", [](const GraspResult& r) { return std::string(to_string(r.outcome)); },
+                             "'success', 'unreachable', 'collision', 'miss', 'slip' or 'crushed'")
+      .def_property_readonly("success", [](const GraspResult& r) { return r.outcome == GraspOutcome::Success; })
+      .def_readonly("reason", &GraspResult::reason)
+      .def_readonly("object", &GraspResult::object)
+      .def_readonly("width", &GraspResult::width, "[m] pad separation at contact")
+      .def_property_readonly("contact_left", [](const GraspResult& r) { return vec3_out(r.contact_left); })
+      .def_property_readonly("contact_right", [](const GraspResult& r) { return vec3_out(r.contact_right); })
+      .def_property_readonly("normal_left", [](const GraspResult& r) { return vec3_out(r.normal_left); })
+      .def_property_readonly("normal_right", [](const GraspResult& r) { return vec3_out(r.normal_right); })
+      .def_readonly("cone_angle_left", &GraspResult::cone_angle_left, "[rad]")
+      .def_readonly("cone_angle_right", &GraspResult::cone_angle_right, "[rad]")
+      .def_readonly("friction", &GraspResult::friction)
+      .def_readonly("normal_force", &GraspResult::normal_force, "[N]")
+      .def_readonly("squeeze", &GraspResult::squeeze, "[m]")
+      .def_property_readonly("collision_box", [](const GraspResult& r) { return r.collision.box; })
+      .def_property_readonly("collision_object", [](const GraspResult& r) -> py::object {
+        return r.collision.hit ? py::object(py::int_(r.collision.object)) : py::object(py::none());
+      })
+      .def("__repr__", [](const GraspResult& r) {
+        return "GraspResult(outcome='" + std::string(to_string(r.outcome)) + "', reason='" + r.reason + "')";
+      });
+
   py::class_<Gripper>(m, "Gripper")
+      .def(py::init([](const GripperParams& p) {
+             p.validate();
+             return Gripper(p);
+           }),
+           py::arg("params") = GripperParams())
       .def(py::init([](double max_opening) {
              GripperParams p;
              p.max_opening = max_opening;
+             p.validate();
              return Gripper(p);
            }),
-           py::arg("max_opening") = 0.09)
+           py::arg("max_opening"))
+      .def_property_readonly("params", [](const Gripper& g) { return g.params(); })
       .def_property_readonly("max_opening", [](const Gripper& g) { return g.params().max_opening; })
       .def(
           "boxes",
@@ -397,42 +474,94 @@ void pybind_world(py::module_& m) {
 
   m.def(
       "execute_grasp",
-      [](const World& w, const Gripper& g, const py::handle& wrist, int target, double opening,
-         double pregrasp_distance, double effort, double torsion_radius, const py::handle& shoulder,
-         double max_reach, double min_reach) {
-        GraspParams gp;
-        gp.opening = opening;
-        gp.pregrasp_distance = pregrasp_distance;
-        gp.effort = effort;
-        gp.torsion_radius = torsion_radius;
-        Reachability r;
-        r.shoulder = vec3_arg(shoulder, "shoulder");
-        r.max_reach = max_reach;
-        r.min_reach = min_reach;
-        return grasp_out(execute_grasp(w, g, pose_arg(wrist, "wrist"), target, gp, r));
+      [](const World& w, const Gripper& g, const py::handle& wrist, int target, const GraspParams& gp,
+         const Reachability& r) {
+        gp.validate();
+        r.validate();
+        return execute_grasp(w, g, pose_arg(wrist, "wrist"), target, gp, r);
       },
-      py::arg("world"), py::arg("gripper"), py::arg("wrist"), py::arg("target"), py::arg("opening") = 0.09,
-      py::arg("pregrasp_distance") = 0.10, py::arg("effort") = 25.0, py::arg("torsion_radius") = 0.005,
-      py::arg("shoulder") = std::vector<double>{-0.6, -0.188, 0.95}, py::arg("max_reach") = 0.82,
-      py::arg("min_reach") = 0.25);
+      py::arg("world"), py::arg("gripper"), py::arg("wrist"), py::arg("target"),
+      py::arg("params") = GraspParams(), py::arg("reach") = Reachability());
 
-  // Fingertip sensors (sensors.hpp). Results cross as dicts of plain values; the time
-  // sampling and the motions live in python/pretouch/world/sensors.py.
-  auto geometry_out = [](const SeashellGeometry& g) {
-    py::dict d;
-    d["origin"] = std::vector<double>{g.origin.x(), g.origin.y(), g.origin.z()};
-    d["direction"] = std::vector<double>{g.direction.x(), g.direction.y(), g.direction.z()};
-    d["distance_mean"] = g.distance_mean;
-    d["distance_min"] = g.distance_min;
-    d["distance_center"] = g.distance_center;
-    d["hit_fraction"] = g.hit_fraction;
-    d["object"] = g.object;
-    d["part"] = g.part;
-    d["obstacle_radius"] = g.obstacle_radius;
-    d["absorption"] = g.absorption;
-    d["porosity"] = g.porosity;
-    return d;
-  };
+  // Fingertip sensors (sensors.hpp). Results are bound classes; the time sampling and the
+  // motions live in python/pretouch/world/sensors.py.
+  py::class_<SeashellParams>(m, "SeashellParams", "How the pipe opening is sampled by rays (sensors.hpp).")
+      .def(py::init<>())
+      .def_readwrite("pipe_radius", &SeashellParams::pipe_radius, "[m]")
+      .def_readwrite("disk_rings", &SeashellParams::disk_rings)
+      .def_readwrite("rays_per_ring", &SeashellParams::rays_per_ring)
+      .def_readwrite("extent_rings", &SeashellParams::extent_rings)
+      .def_readwrite("extent_max_radius", &SeashellParams::extent_max_radius, "[m]")
+      .def_readwrite("extent_tolerance", &SeashellParams::extent_tolerance, "[m]")
+      .def_readwrite("max_range", &SeashellParams::max_range, "[m]")
+      .def_readwrite("back_offset", &SeashellParams::back_offset, "[m]")
+      .def("validate", &SeashellParams::validate);
+  py::class_<BeamParams>(m, "BeamParams", "The IR beam sensor's four beams (sensors.hpp).")
+      .def(py::init<>())
+      .def_property(
+          "x", [](const BeamParams& p) { return std::vector<double>(p.x.begin(), p.x.end()); },
+          [](BeamParams& p, const std::vector<double>& x) {
+            if (x.size() != 4) pretouch::fail_argument("beam_x", "4 values", x.size());
+            std::copy(x.begin(), x.end(), p.x.begin());
+          },
+          "wrist-frame x of channels 1-4 [m]")
+      .def_readwrite("z", &BeamParams::z, "[m]")
+      .def_readwrite("transparent_transmission", &BeamParams::transparent_transmission)
+      .def_readwrite("clear_byte", &BeamParams::clear_byte)
+      .def_readwrite("dark_byte", &BeamParams::dark_byte)
+      .def_readwrite("broken_threshold", &BeamParams::broken_threshold)
+      .def("validate", &BeamParams::validate);
+  py::class_<PressureParams>(m, "PressureParams", "The pad's pressure array (sensors.hpp).")
+      .def(py::init<>())
+      .def_readwrite("elements_x", &PressureParams::elements_x)
+      .def_readwrite("elements_z", &PressureParams::elements_z)
+      .def_readwrite("back_offset", &PressureParams::back_offset, "[m]")
+      .def("validate", &PressureParams::validate);
+
+  py::class_<SeashellGeometry>(m, "SeashellGeometry",
+                               "What the pipe opening sees; distances signed [m], inf: nothing.")
+      .def_property_readonly("origin", [](const SeashellGeometry& g) { return vec3_out(g.origin); })
+      .def_property_readonly("direction", [](const SeashellGeometry& g) { return vec3_out(g.direction); })
+      .def_readonly("distance_mean", &SeashellGeometry::distance_mean, "[m]")
+      .def_readonly("distance_min", &SeashellGeometry::distance_min, "[m]")
+      .def_readonly("distance_center", &SeashellGeometry::distance_center, "[m]")
+      .def_readonly("hit_fraction", &SeashellGeometry::hit_fraction)
+      .def_readonly("object", &SeashellGeometry::object)
+      .def_readonly("part", &SeashellGeometry::part)
+      .def_readonly("obstacle_radius", &SeashellGeometry::obstacle_radius, "[m], inf: beyond 25 mm")
+      .def_readonly("absorption", &SeashellGeometry::absorption)
+      .def_readonly("porosity", &SeashellGeometry::porosity)
+      .def_property_readonly("hit", &SeashellGeometry::hit);
+
+  py::class_<BeamReadings>(m, "BeamReadings", "The four IR beams, channels 1-4, each an array of 4.")
+      .def_property_readonly("transmission", [](const BeamReadings& b) {
+        return beam_column<double>(b, [](const BeamReading& r) { return r.transmission; });
+      })
+      .def_property_readonly("byte", [](const BeamReadings& b) {
+        return beam_column<std::int32_t>(b, [](const BeamReading& r) { return r.byte; });
+      })
+      .def_property_readonly("broken", [](const BeamReadings& b) {
+        return beam_column<bool>(b, [](const BeamReading& r) { return r.broken; });
+      })
+      .def_property_readonly("surfaces", [](const BeamReadings& b) {
+        return beam_column<std::int32_t>(b, [](const BeamReading& r) { return r.surfaces; });
+      })
+      .def_property_readonly("object", [](const BeamReadings& b) {
+        return beam_column<std::int32_t>(b, [](const BeamReading& r) { return r.object; });
+      });
+
+  py::class_<PadReading>(m, "PadPressure", "One pad's contact force.")
+      .def_property_readonly("elements", [](const PadReading& r) {
+        py::array_t<double> el({py::ssize_t(r.elements_x), py::ssize_t(r.elements_z)});
+        std::copy(r.pad.elements.begin(), r.pad.elements.end(), el.mutable_data());
+        return el;
+      }, "force per element [N], shape (elements_x, elements_z)")
+      .def_property_readonly("total", [](const PadReading& r) { return r.pad.total; }, "[N]")
+      .def_property_readonly("penetration", [](const PadReading& r) { return r.pad.penetration; }, "[m]")
+      .def_property_readonly("crushed", [](const PadReading& r) { return r.pad.crushed; })
+      .def_property_readonly("object", [](const PadReading& r) { return r.pad.object; })
+      .def_property_readonly("part", [](const PadReading& r) { return r.pad.part; });
+
   auto seashell_params = [](double pipe_radius, int disk_rings, int rays_per_ring, int extent_rings,
                             double extent_max_radius, double extent_tolerance, double max_range, double back_offset) {
     SeashellParams p;
@@ -455,7 +584,7 @@ void pybind_world(py::module_& m) {
           double max_range, double back_offset) {
         const SeashellParams p = seashell_params(pipe_radius, disk_rings, rays_per_ring, extent_rings,
                                                  extent_max_radius, extent_tolerance, max_range, back_offset);
-        return geometry_out(seashell_geometry(w, g, pose_arg(wrist, "wrist"), opening, left, p));
+        return seashell_geometry(w, g, pose_arg(wrist, "wrist"), opening, left, p);
       },
       py::arg("world"), py::arg("gripper"), py::arg("wrist"), py::arg("opening"), py::arg("left"),
       py::arg("pipe_radius") = sp.pipe_radius, py::arg("disk_rings") = sp.disk_rings,
@@ -469,7 +598,7 @@ void pybind_world(py::module_& m) {
           double back_offset) {
         const SeashellParams p = seashell_params(pipe_radius, disk_rings, rays_per_ring, extent_rings,
                                                  extent_max_radius, extent_tolerance, max_range, back_offset);
-        return geometry_out(seashell_geometry(w, vec3_arg(origin, "origin"), vec3_arg(direction, "direction"), p));
+        return seashell_geometry(w, vec3_arg(origin, "origin"), vec3_arg(direction, "direction"), p);
       },
       py::arg("world"), py::arg("origin"), py::arg("direction"), py::arg("pipe_radius") = sp.pipe_radius,
       py::arg("disk_rings") = sp.disk_rings, py::arg("rays_per_ring") = sp.rays_per_ring,
@@ -491,24 +620,7 @@ void pybind_world(py::module_& m) {
         p.clear_byte = clear_byte;
         p.dark_byte = dark_byte;
         p.broken_threshold = broken_threshold;
-        const std::array<BeamReading, 4> r = ir_beams(w, g, pose_arg(wrist, "wrist"), opening, p);
-        py::array_t<double> transmission(4);
-        py::array_t<std::int32_t> byte(4), surfaces(4), object(4);
-        py::array_t<bool> broken(4);
-        for (std::size_t i = 0; i < 4; ++i) {
-          transmission.mutable_data()[i] = r[i].transmission;
-          byte.mutable_data()[i] = r[i].byte;
-          surfaces.mutable_data()[i] = r[i].surfaces;
-          object.mutable_data()[i] = r[i].object;
-          broken.mutable_data()[i] = r[i].broken;
-        }
-        py::dict d;
-        d["transmission"] = transmission;
-        d["byte"] = byte;
-        d["broken"] = broken;
-        d["surfaces"] = surfaces;
-        d["object"] = object;
-        return d;
+        return BeamReadings{ir_beams(w, g, pose_arg(wrist, "wrist"), opening, p)};
       },
       py::arg("world"), py::arg("gripper"), py::arg("wrist"), py::arg("opening"),
       py::arg("beam_x") = std::vector<double>(bp.x.begin(), bp.x.end()), py::arg("beam_z") = bp.z,
@@ -524,17 +636,7 @@ void pybind_world(py::module_& m) {
         p.elements_x = elements_x;
         p.elements_z = elements_z;
         p.back_offset = back_offset;
-        const PadPressure r = pad_pressure(w, g, pose_arg(wrist, "wrist"), opening, left, p);
-        py::array_t<double> el({py::ssize_t(elements_x), py::ssize_t(elements_z)});
-        std::copy(r.elements.begin(), r.elements.end(), el.mutable_data());
-        py::dict d;
-        d["elements"] = el;
-        d["total"] = r.total;
-        d["penetration"] = r.penetration;
-        d["crushed"] = r.crushed;
-        d["object"] = r.object;
-        d["part"] = r.part;
-        return d;
+        return PadReading{pad_pressure(w, g, pose_arg(wrist, "wrist"), opening, left, p), elements_x, elements_z};
       },
       py::arg("world"), py::arg("gripper"), py::arg("wrist"), py::arg("opening"), py::arg("left"),
       py::arg("elements_x") = pp.elements_x, py::arg("elements_z") = pp.elements_z,

@@ -32,40 +32,40 @@ def _pipe_shell(**kw):
 def test_seashell_distance_to_a_box_face_is_the_gap():
     w = _box_world()
     g = S.seashell_geometry(w, _side(0.0, 0.0), 0.068)  # left pad at y = 0.034, face at 0.03
-    assert g["distance_mean"] == pytest.approx(0.004, abs=1e-6)
-    assert g["distance_min"] == pytest.approx(0.004, abs=1e-6)
-    assert g["hit_fraction"] == 1.0 and g["object"] == 0
-    assert math.isinf(g["obstacle_radius"])
-    assert g["absorption"] == pytest.approx(0.03)  # the plastic preset
+    assert g.distance_mean == pytest.approx(0.004, abs=1e-6)
+    assert g.distance_min == pytest.approx(0.004, abs=1e-6)
+    assert g.hit_fraction == 1.0 and g.object == 0
+    assert math.isinf(g.obstacle_radius)
+    assert g.absorption == pytest.approx(0.03)  # the plastic preset
     # A different opening radius samples another disk; a flat face reads the same.
-    assert S.seashell_geometry(w, _side(0.0, 0.0), 0.068, pipe_radius=1e-3)["distance_mean"] == \
+    assert S.seashell_geometry(w, _side(0.0, 0.0), 0.068, pipe_radius=1e-3).distance_mean == \
         pytest.approx(0.004, abs=1e-6)
 
 
 def test_beam_broken_by_a_box_between_the_fingers_and_not_without():
     g = _w.Gripper()
     empty = parse_scene({"objects": []}).build_world()
-    assert not S.BeamSensor().read(empty, g, _side(0.0), 0.08)["broken"].any()
+    assert not S.BeamSensor().read(empty, g, _side(0.0), 0.08).broken.any()
     b = S.BeamSensor().read(_box_world(), g, _side(0.0), 0.08)
-    assert b["broken"].all() and (b["byte"] == 250).all()
+    assert b.broken.all() and (b.byte == 250).all()
     # Clear glass passes near-IR: two surfaces at 0.9 leave 81 %, far from breaking.
     glass = S.BeamSensor().read(_box_world(material="glass"), g, _side(0.0), 0.08)
-    assert not glass["broken"].any()
-    assert glass["transmission"] == pytest.approx([0.81] * 4)
+    assert not glass.broken.any()
+    assert glass.transmission == pytest.approx([0.81] * 4)
     # Outside the gap (gripper 10 cm away along y): clear again.
-    assert not S.BeamSensor().read(_box_world(), g, _side(0.1), 0.08)["broken"].any()
+    assert not S.BeamSensor().read(_box_world(), g, _side(0.1), 0.08).broken.any()
 
 
 def test_pressure_is_stiffness_times_penetration_below_the_crush_force():
     w = _box_world(material="paper_cup")  # 500 N/m, crushes at 8 N
     g = _w.Gripper()
     p = _w.pad_pressure(w, g, _side(0.0), 0.056, True)  # each pad 2 mm in
-    assert p["penetration"] == pytest.approx(0.002, abs=1e-6)
-    assert p["total"] == pytest.approx(500.0 * 0.002, abs=1e-3)
-    assert p["elements"].shape == (5, 3) and p["elements"].sum() == pytest.approx(p["total"])
-    assert not p["crushed"]
+    assert p.penetration == pytest.approx(0.002, abs=1e-6)
+    assert p.total == pytest.approx(500.0 * 0.002, abs=1e-3)
+    assert p.elements.shape == (5, 3) and p.elements.sum() == pytest.approx(p.total)
+    assert not p.crushed
     deep = _w.pad_pressure(w, g, _side(0.0), 0.026, True, back_offset=0.025)  # 17 mm: 8.5 N > 8 N
-    assert deep["crushed"] and deep["total"] == pytest.approx(8.0)
+    assert deep.crushed and deep.total == pytest.approx(8.0)
 
 
 def test_high_pass_step_decays_with_the_time_constant():
@@ -84,25 +84,35 @@ def test_high_pass_step_decays_with_the_time_constant():
 def test_approach_toward_a_box_stops_at_the_detection_distance():
     """Sliding the open gripper sideways: the left pad's opening closes on the box's +y face
     from 20 mm at 0.2 mm per reading; it must stop within one reading's travel plus noise
-    below the model's detection distance f0(h) = 9,500 Hz (0.76 mm for Pipe())."""
+    below the model's detection distance f0(h) = 9,500 Hz (2.3 mm before the box's plastic
+    face, whose facing extent the rays measure as 15 mm: the same distance as the simulator's)."""
     w = _box_world()
     model = S.PipeAudioModel()
-    h_detect = float(model.pipe.distance(S.THESIS_THRESHOLD))
+    plastic = 0.03
     m = S.approach(w, _side(0.03 + 0.02 - 0.045), [0, -1, 0], sensors=[S.SeashellSensor(model=model)],
                    max_distance=0.03, seed=1)
     assert m.stop_reason == "seashell"
+    radius = m.logs["seashell"]["obstacle_radius"][-1]
+    assert radius == pytest.approx(0.015)
+    h_detect = model.distance(S.THESIS_THRESHOLD, radius, plastic)
+    # One model: the simulator's cavity puts 9,500 Hz at the same gap.
+    sim_cavity = S.SimChainModel().sensor.replace(obstacle_radius=radius,
+                                                  material=S._sim.Material("plastic", plastic))
+    assert sim_cavity.resonance_frequency(h_detect) == pytest.approx(S.THESIS_THRESHOLD, abs=1e-6)
+    assert h_detect == pytest.approx(2.3e-3, abs=0.05e-3)
     gap = 0.02 - m.travel
     assert h_detect - 0.35e-3 <= gap <= h_detect
     assert m.logs["seashell"]["detected"][-1] and not m.logs["seashell"]["detected"][:-1].any()
-    # Readings fall with the distance and, within 3 mm, follow the pipe's f0(h) at each block's
-    # mean gap (0.1 mm beyond its end) within 200 Hz. (Farther out the |H| peak that the DSP
-    # finds sits up to 500 Hz above the c / 4 L_eff formula.)
+    # Readings fall with the distance and, within 8 mm, follow the cavity's f0(h) at each
+    # block's mean gap (0.1 mm beyond its end) within 100 Hz.
     log = m.logs["seashell"]
-    near = log["distance"] < 3e-3
-    assert near.sum() >= 10
-    err = log["frequency"][near] - model.pipe.resonance_frequency(log["distance"][near] + 0.1e-3)
-    assert np.all(np.abs(err) < 200)
-    assert np.all(np.diff(log["frequency"][near]) < 0)
+    near = log["distance"] < 8e-3
+    assert near.sum() >= 25
+    f0 = [model.resonance_frequency(d + 0.1e-3, r, plastic)
+          for d, r in zip(log["distance"][near], log["obstacle_radius"][near])]
+    err = log["frequency"][near] - np.array(f0)
+    assert np.all(np.abs(err) < 100)
+    assert np.all(np.diff(log["frequency"][log["distance"] < 3e-3]) < 0)  # past the noise
     # Without the seashell sensor stopping it, the pad runs into the box: collision at 20 mm.
     blind = S.approach(w, _side(0.03 + 0.02 - 0.045), [0, -1, 0], sensors=[S.BeamSensor()], stop_on=(),
                        max_distance=0.03, speed=0.01)

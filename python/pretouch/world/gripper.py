@@ -8,41 +8,29 @@ opening up to 0.09 m. :func:`grasp` runs reach -> approach sweep -> close -> fri
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from .._core import world as _w
 
 Gripper = _w.Gripper
+GripperParams = _w.GripperParams
+GraspParams = _w.GraspParams
+Reachability = _w.Reachability
+#: What :func:`grasp` returns (a bound C++ class): ``outcome``, ``success``, ``reason``,
+#: ``object``, ``width`` [m], ``contact_left``/``contact_right`` [m] and
+#: ``normal_left``/``normal_right`` (3,), ``cone_angle_left``/``cone_angle_right`` [rad],
+#: ``friction``, ``normal_force`` [N], ``squeeze`` [m], ``collision_box``,
+#: ``collision_object`` (None without a collision).
+GraspResult = _w.GraspResult
 
-#: Wrist x to the palm's front face [m] (facts.md section 4).
-PALM_FRONT = 0.138
+_GRIPPER = GripperParams()
+_GRASP = GraspParams()
+_REACH = Reachability()
 
-
-@dataclass
-class GraspResult:
-    """What happened. Points [m] and normals (unit, outward) in the world frame."""
-
-    outcome: str
-    reason: str
-    object: int
-    width: float
-    contact_left: np.ndarray
-    contact_right: np.ndarray
-    normal_left: np.ndarray
-    normal_right: np.ndarray
-    cone_angle_left: float
-    cone_angle_right: float
-    friction: float
-    normal_force: float
-    squeeze: float
-    collision_box: str
-    collision_object: int | None
-
-    @property
-    def success(self) -> bool:
-        return self.outcome == "success"
+#: Wrist x to the palm's front face [m] (docs/reference.md section 4), from the C++ model.
+PALM_FRONT = _GRIPPER.palm_x_max
+#: Wrist x to the fingertip pads' centres [m], from the C++ model.
+FINGERTIP_X = _GRIPPER.fingertip_x
 
 
 def grasp_pose(position, approach, closing) -> np.ndarray:
@@ -51,7 +39,8 @@ def grasp_pose(position, approach, closing) -> np.ndarray:
     Parameters
     ----------
     position : array_like, shape (3,)
-        Where the fingertips' midpoint goes (the wrist is 0.1615 m behind it).
+        Where the fingertips' midpoint goes (the wrist is :data:`FINGERTIP_X`, 0.1615 m,
+        behind it).
     approach : array_like, shape (3,)
         Wrist x, the approach direction (normalized here).
     closing : array_like, shape (3,)
@@ -73,15 +62,32 @@ def grasp_pose(position, approach, closing) -> np.ndarray:
     y /= np.linalg.norm(y)
     pose = np.eye(4)
     pose[:3, 0], pose[:3, 1], pose[:3, 2] = x, y, np.cross(x, y)
-    pose[:3, 3] = np.asarray(position, float) - 0.1615 * x
+    pose[:3, 3] = np.asarray(position, float) - FINGERTIP_X * x
     return pose
 
 
+def reachability(shoulder=None, max_reach: float | None = None,
+                 min_reach: float | None = None) -> "Reachability":
+    """The arm model with some fields changed (the C++ defaults otherwise)."""
+    r = Reachability()
+    if shoulder is not None:
+        r.shoulder = list(shoulder)
+    if max_reach is not None:
+        r.max_reach = float(max_reach)
+    if min_reach is not None:
+        r.min_reach = float(min_reach)
+    r.validate()
+    return r
+
+
 def grasp(world: "_w.World", wrist: np.ndarray, target: int, gripper: "Gripper | None" = None, *,
-          opening: float = 0.09, pregrasp_distance: float = 0.10, effort: float = 25.0,
-          torsion_radius: float = 0.005, shoulder=(-0.6, -0.188, 0.95), max_reach: float = 0.82,
-          min_reach: float = 0.25) -> GraspResult:
+          opening: float = _GRASP.opening, pregrasp_distance: float = _GRASP.pregrasp_distance,
+          effort: float = _GRASP.effort, torsion_radius: float = _GRASP.torsion_radius,
+          shoulder=tuple(_REACH.shoulder), max_reach: float = _REACH.max_reach,
+          min_reach: float = _REACH.min_reach) -> GraspResult:
     """Executes a grasp of object ``target`` against the true geometry.
+
+    Every default is the C++ ``GraspParams`` / ``Reachability`` one.
 
     Parameters
     ----------
@@ -99,13 +105,16 @@ def grasp(world: "_w.World", wrist: np.ndarray, target: int, gripper: "Gripper |
     torsion_radius : float
         Effective radius of the pads' torsional friction [m].
     shoulder, max_reach, min_reach
-        The reach model [m].
+        The reach model [m] (its height and back-angle limits stay the defaults).
 
     Returns
     -------
     GraspResult
     """
-    d = _w.execute_grasp(world, gripper or Gripper(), wrist, target, opening=opening,
-                         pregrasp_distance=pregrasp_distance, effort=effort, torsion_radius=torsion_radius,
-                         shoulder=list(shoulder), max_reach=max_reach, min_reach=min_reach)
-    return GraspResult(**d)
+    params = GraspParams()
+    params.opening = float(opening)
+    params.pregrasp_distance = float(pregrasp_distance)
+    params.effort = float(effort)
+    params.torsion_radius = float(torsion_radius)
+    return _w.execute_grasp(world, gripper or Gripper(), wrist, target, params,
+                            reachability(shoulder, max_reach, min_reach))

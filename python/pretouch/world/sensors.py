@@ -6,8 +6,8 @@ Three sensors, each sampled at its own rate along a motion:
   casts rays over the pipe opening's 2.5 mm disk (:func:`seashell_geometry`); the distance
   track then drives a pluggable *reading model* that turns distance [m] into readings at
   the DSP's rate (21.5 Hz): :class:`PipeAudioModel` (seeded white noise through
-  ``Pipe().transfer_function`` and the project's DSP, as ``pretouch.demo`` does) or, when
-  :mod:`pretouch.sim` is installed, :class:`SimChainModel` (the full signal chain).
+  the simulator's cavity response and the project's DSP) or
+  :class:`SimChainModel` (the full signal chain of :mod:`pretouch.sim`, the default).
   ``detected = frequency < threshold`` (thesis 9,500 Hz; ``preset("deployed")`` 8,650 Hz).
 - :class:`BeamSensor` -- the IR beam sensor's four beams across the finger gap at 500 Hz.
 - :class:`PressureSensor` -- the PR2 fingertip pressure pads (15 pad elements each), raw
@@ -31,9 +31,10 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .. import _checks
+from .. import sim as _sim
 from .._core import world as _w
-from ..acoustics import Pipe
 from ..dsp import SeashellConfig, SeashellEstimator
+from .gripper import reachability
 
 #: The thesis's detection threshold (lower quartile of the readings at 3 mm) [Hz].
 THESIS_THRESHOLD = 9500.0
@@ -42,8 +43,11 @@ DEPLOYED_THRESHOLD = 8650.0
 #: Deployed probing: 0.2 mm per reading [m] and give up after 19 s (facts.md section 3).
 DEPLOYED_STEP_PER_READING = 0.2e-3
 DEPLOYED_GIVE_UP = 19.0
-#: Wrist-frame x of the IR beams, channels 1-4 [m] (assumed, sensors.hpp).
-BEAM_X = (0.180, 0.170, 0.160, 0.150)
+#: Wrist-frame x of the IR beams, channels 1-4 [m] (assumed, sensors.hpp), from the C++ model.
+BEAM_X = tuple(_w.BeamParams().x)
+_PRESSURE = _w.PressureParams()
+_GRASP_OPENING = _w.GraspParams().opening
+_GRASP_EFFORT = _w.GraspParams().effort
 
 STOP_REASONS = ("seashell", "beam", "pressure", "force_limit", "position_limit", "collision", "distance", "time")
 
@@ -69,7 +73,8 @@ def _pose(name: str, v) -> np.ndarray:
 
 # ----------------------------------------------------------------------------- geometry
 
-def seashell_geometry(world, wrist, opening: float, left: bool = True, gripper=None, **params) -> dict:
+def seashell_geometry(world, wrist, opening: float, left: bool = True, gripper=None,
+                      **params) -> "_w.SeashellGeometry":
     """What the pipe opening on a fingertip sees.
 
     Parameters
@@ -82,14 +87,15 @@ def seashell_geometry(world, wrist, opening: float, left: bool = True, gripper=N
     left : bool
         The left (+y) fingertip, looking along -y of the wrist; else the right one.
     **params
-        ``pipe_radius`` [m] (2.5e-3), ``disk_rings`` (2), ``rays_per_ring`` (8),
-        ``extent_rings`` (5), ``extent_max_radius`` [m] (0.025), ``extent_tolerance`` [m]
-        (3e-3), ``max_range`` [m] (0.05), ``back_offset`` [m] (0.01).
+        Fields of ``SeashellParams`` (its C++ defaults otherwise): ``pipe_radius`` [m]
+        (2.5e-3), ``disk_rings`` (2), ``rays_per_ring`` (8), ``extent_rings`` (5),
+        ``extent_max_radius`` [m] (0.025), ``extent_tolerance`` [m] (3e-3), ``max_range``
+        [m] (0.05), ``back_offset`` [m] (0.01).
 
     Returns
     -------
-    dict
-        ``distance_mean``, ``distance_min``, ``distance_center`` [m] (signed, inf when
+    SeashellGeometry
+        A bound result: ``distance_mean``, ``distance_min``, ``distance_center`` [m] (signed, inf when
         nothing within max_range), ``hit_fraction``, ``object``, ``part``,
         ``obstacle_radius`` [m] (inf: larger than 25 mm), ``absorption``, ``porosity``,
         ``origin``, ``direction``.
@@ -100,7 +106,7 @@ def seashell_geometry(world, wrist, opening: float, left: bool = True, gripper=N
     >>> from pretouch.world.gripper import grasp_pose
     >>> world = parse_scene({"objects": [{"kind": "paper_box", "position": [0.0, 0.0]}]}).build_world()
     >>> wrist = grasp_pose([0.0, 0.0, 0.78], [1, 0, 0], [0, 1, 0])  # pads at y = +-0.034: 4 mm off
-    >>> round(seashell_geometry(world, wrist, 0.068)["distance_mean"], 6)
+    >>> round(seashell_geometry(world, wrist, 0.068).distance_mean, 6)
     0.004
     """
     return _w.seashell_geometry(world, gripper or _w.Gripper(), _pose("wrist", wrist), opening, left, **params)
@@ -110,23 +116,24 @@ def seashell_geometry(world, wrist, opening: float, left: bool = True, gripper=N
 
 @dataclass
 class PipeAudioModel:
-    """Seashell readings from the closed-open pipe model and the project's DSP.
+    """Seashell readings from the simulator's cavity model and the project's DSP.
 
     Each reading block of ``samples_per_reading`` samples: seeded white noise (the
-    thesis's stimulus is band-limited white noise) filtered by
-    ``Pipe.transfer_function(f, h, obstacle_radius, extra_attenuation)`` at the block's
-    mean distance h (quasi-static: the distance moves 0.2 mm per block at the deployed
-    probing speed), plus microphone self-noise on both channels, read by
-    :class:`pretouch.dsp.SeashellEstimator`. The signal chain is idealized (no amplifier,
-    AGC or ADC); :class:`SimChainModel` has them.
+    thesis's stimulus is band-limited white noise) filtered by the cavity response of
+    :class:`pretouch.sim.SensorModel` (the same cavity, obstacle correction and material
+    loss as :class:`SimChainModel`: one model, so a reading means the same distance in
+    both) at the block's mean distance h (quasi-static: the distance moves 0.2 mm per
+    block at the deployed probing speed), plus microphone self-noise on both channels,
+    read by :class:`pretouch.dsp.SeashellEstimator`. What it leaves out is the electronics
+    (no amplifier noise, AGC or ADC), which :class:`SimChainModel` has.
 
     Parameters
     ----------
-    pipe : Pipe, optional
-        The cavity (``Pipe()``: 5 mm long, 2.5 mm radius, 13.1 kHz in free space).
+    sensor : pretouch.sim.SensorModel, optional
+        The cavity (``SensorModel()``: the fingertip's 6 mm cavity, 10.9 kHz in free space;
+        its obstacle radius and material are replaced by the facing surface's).
     config : SeashellConfig, optional
-        The DSP (thesis values, band widened to 6-14 kHz because this bare pipe resonates
-        above the thesis's 12 kHz far from objects, as in ``pretouch.demo``).
+        The DSP (the thesis's values).
     noise_rms : float
         Microphone self-noise relative to the stimulus RMS (0.02: 34 dB below, as the demo).
     warmup : int
@@ -137,8 +144,8 @@ class PipeAudioModel:
         closes the pipe): 5e-5.
     """
 
-    pipe: Pipe = field(default_factory=Pipe)
-    config: SeashellConfig = field(default_factory=lambda: SeashellConfig(band=(6000.0, 14000.0)))
+    sensor: _sim.SensorModel = field(default_factory=_sim.SensorModel)
+    config: SeashellConfig = field(default_factory=SeashellConfig)
     noise_rms: float = 0.02
     warmup: int = 1024
     min_gap: float = 5e-5
@@ -151,6 +158,8 @@ class PipeAudioModel:
         _checks.positive_float("min_gap", self.min_gap)
         if not isinstance(self.config, SeashellConfig):
             raise ValueError(f"config must be a SeashellConfig, got {type(self.config).__name__}")
+        if not isinstance(self.sensor, _sim.SensorModel):
+            raise ValueError(f"sensor must be a pretouch.sim.SensorModel, got {type(self.sensor).__name__}")
 
     @property
     def sample_rate(self) -> float:
@@ -162,19 +171,42 @@ class PipeAudioModel:
         """Samples per reading (2048: 21.5 readings/s)."""
         return self.config.samples_per_reading
 
-    def extra_attenuation(self, distance: float, absorption: float, hit_fraction: float) -> float:
-        """Loss the facing surface adds to the pipe [Np/m].
+    def facing(self, obstacle_radius: float = math.inf, absorption: float = 0.0) -> "_sim.SensorModel":
+        """The cavity facing a surface of radius ``obstacle_radius`` [m] (inf: a large plane)
+        and energy absorption ``absorption``."""
+        radius = float(obstacle_radius) if obstacle_radius > 0 else math.inf
+        return self.sensor.replace(obstacle_radius=radius,
+                                   material=_sim.Material("facing", min(float(absorption), 0.999)))
 
-        A surface of energy absorption ``absorption`` reflects ``sqrt(1 - absorption)`` of
-        the pressure back into the pipe on each round trip of 2 L_eff (hence
-        ``-ln(1 - absorption) / (4 L_eff)``), in proportion to the covered share of the
-        opening, and only while it is in the opening's near field (weight exp(-h / a)).
+    def resonance_frequency(self, distance: float, obstacle_radius: float = math.inf,
+                            absorption: float = 0.0) -> float:
+        """The cavity's f0 [Hz] at ``distance`` [m] (the same for :class:`SimChainModel`)."""
+        return self.facing(obstacle_radius, absorption).resonance_frequency(distance)
+
+    def distance(self, frequency: float, obstacle_radius: float = math.inf,
+                 absorption: float = 0.0) -> float:
+        """The gap [m] at which the cavity's f0 is ``frequency`` [Hz]: what a reading means.
+
+        f0 rises strictly with the gap; solved by bisection on log h to 1e-12.
+
+        Raises
+        ------
+        ValueError
+            ``frequency`` outside (f0(1 nm), f0(free space)).
         """
-        if not math.isfinite(distance) or absorption <= 0.0 or hit_fraction <= 0.0:
-            return 0.0
-        a = min(absorption, 0.999)
-        length = float(self.pipe.effective_length(distance))
-        return hit_fraction * -math.log(1.0 - a) / (4.0 * length) * math.exp(-distance / self.pipe.radius)
+        sensor = self.facing(obstacle_radius, absorption)
+        f = _checks.positive_float("frequency", frequency)
+        lo, hi = math.log(1e-9), math.log(1.0)
+        if not sensor.resonance_frequency(math.exp(lo)) < f < sensor.resonance_frequency(math.inf):
+            raise ValueError(f"frequency must be in ({sensor.resonance_frequency(math.exp(lo)):.1f}, "
+                             f"{sensor.resonance_frequency(math.inf):.1f}) Hz, got {frequency}")
+        while hi - lo > 1e-12:
+            mid = 0.5 * (lo + hi)
+            if sensor.resonance_frequency(math.exp(mid)) < f:
+                lo = mid
+            else:
+                hi = mid
+        return math.exp(0.5 * (lo + hi))
 
     def __call__(self, distance: np.ndarray, facing: dict, seed: int) -> dict:
         """Readings over a distance track.
@@ -207,13 +239,10 @@ class PipeAudioModel:
             if math.isfinite(h):
                 h = max(h, self.min_gap)
                 centre = sl.start + n_block // 2
-                radius = float(facing["obstacle_radius"][centre])
-                h_tf = self.pipe.transfer_function(
-                    freqs, h, radius if radius > 0 else math.inf,
-                    self.extra_attenuation(h, float(facing["absorption"][centre]),
-                                           float(facing["hit_fraction"][centre])))
+                h_tf = self.facing(float(facing["obstacle_radius"][centre]),
+                                   float(facing["absorption"][centre])).cavity_response(freqs, h)
             else:
-                h_tf = self.pipe.transfer_function(freqs)
+                h_tf = self.sensor.cavity_response(freqs)
             rng = _rng(seed, 1, k)
             stimulus = rng.standard_normal(n_block + self.warmup)
             sensing = np.fft.irfft(np.fft.rfft(stimulus, m) * h_tf, m)[self.warmup:self.warmup + n_block]
@@ -229,27 +258,19 @@ class PipeAudioModel:
 
 
 class SimChainModel:
-    """Seashell readings from :mod:`pretouch.sim`'s full signal chain (issue 3), when installed.
+    """Seashell readings from :mod:`pretouch.sim`'s full signal chain.
 
     The distance track drives ``pretouch.sim.simulate`` sample by sample (time-varying h),
     with the facing part's absorption as the sim's material, a quiet room plus the
     band-limited stimulus as the ambient sound; its ADC channels go through the DSP.
-
-    Raises
-    ------
-    ImportError
-        When :mod:`pretouch.sim` is not installed.
     """
 
     name = "sim"
 
     def __init__(self, config: SeashellConfig | None = None, stimulus_psd: float = 1e-9) -> None:
-        import pretouch.sim as sim  # noqa: F401  (ImportError: not installed)
-
-        self._sim = sim
         self.config = SeashellConfig() if config is None else config
         self.stimulus_psd = _checks.positive_float("stimulus_psd", stimulus_psd)
-        self.sensor = sim.SensorModel()
+        self.sensor = _sim.SensorModel()
 
     @property
     def sample_rate(self) -> float:
@@ -260,7 +281,7 @@ class SimChainModel:
         return self.config.samples_per_reading
 
     def __call__(self, distance: np.ndarray, facing: dict, seed: int) -> dict:
-        sim = self._sim
+        sim = _sim
         absorption = facing["absorption"][np.isfinite(distance)]
         material = sim.Material("facing", float(np.median(absorption)) if absorption.size else 0.0)
         d = np.where(np.isfinite(distance), np.maximum(distance, 5e-5), np.inf)
@@ -274,11 +295,8 @@ class SimChainModel:
 
 
 def default_model():
-    """:class:`SimChainModel` when :mod:`pretouch.sim` is importable, else :class:`PipeAudioModel`."""
-    try:
-        return SimChainModel()
-    except ImportError:
-        return PipeAudioModel()
+    """The seashell sensor's default reading model: :class:`SimChainModel`."""
+    return SimChainModel()
 
 
 # ----------------------------------------------------------------------------- sensors
@@ -351,7 +369,7 @@ class SeashellSensor:
             wrist, opening = path(t)
             g = _w.seashell_geometry(world, gripper, wrist, opening, self.left, **self.geometry)
             for k in keys:
-                geo[k][j] = g[k]
+                geo[k][j] = getattr(g, k)
         ta = np.arange(n) / fs
         d = geo["distance_mean"]
         finite = np.isfinite(d)
@@ -398,7 +416,7 @@ class BeamSensor:
         if len(self.beam_x) != 4:
             raise ValueError(f"beam_x must have 4 elements, got {len(self.beam_x)}")
 
-    def read(self, world, gripper, wrist, opening: float) -> dict:
+    def read(self, world, gripper, wrist, opening: float) -> "_w.BeamReadings":
         """The four beams now: ``broken`` (4,), ``byte`` (4,), ``transmission`` (4,)."""
         return _w.ir_beams(world, gripper, wrist, opening, beam_x=list(self.beam_x),
                            transparent_transmission=self.transparent_transmission)
@@ -409,7 +427,7 @@ class BeamSensor:
         byte = np.zeros((t.size, 4), np.int32)
         for i, ti in enumerate(t):
             r = self.read(world, gripper, *path(ti))
-            broken[i], byte[i] = r["broken"], r["byte"]
+            broken[i], byte[i] = r.broken, r.byte
         return {"time": t, "broken": broken, "byte": byte, "detected": broken.any(axis=1)}
 
 
@@ -465,13 +483,13 @@ class PressureSensor:
         raw = np.zeros((t.size, 2))
         crushed = np.zeros((t.size, 2), bool)
         penetration = np.zeros((t.size, 2))
-        elements = np.zeros((t.size, 2, 5, 3))
+        elements = np.zeros((t.size, 2, _PRESSURE.elements_x, _PRESSURE.elements_z))
         for i, ti in enumerate(t):
             wrist, opening = path(ti)
             for side, left in enumerate((True, False)):
                 p = _w.pad_pressure(world, gripper, wrist, opening, left)
-                raw[i, side], crushed[i, side] = p["total"], p["crushed"]
-                penetration[i, side], elements[i, side] = p["penetration"], p["elements"]
+                raw[i, side], crushed[i, side] = p.total, p.crushed
+                penetration[i, side], elements[i, side] = p.penetration, p.elements
         true_force = raw.copy()
         raw = raw + self.noise * _rng(seed, 3).standard_normal(raw.shape)
         hp = np.column_stack([_w.high_pass(raw[:, s], self.tau, 1.0 / self.rate) for s in range(2)]) \
@@ -578,16 +596,19 @@ def _first_collision(world, gripper, path, duration, step_time) -> float | None:
     return None
 
 
-def move_to(world, wrist, opening: float = 0.09, gripper=None, shoulder=(-0.6, -0.188, 0.95),
-            max_reach: float = 0.82, min_reach: float = 0.25) -> dict:
-    """Checks a target pose: reachable (the arm model of :func:`pretouch.world.grasp`) and
-    collision-free; the free-floating gripper is then simply there.
+def move_to(world, wrist, opening: float = _GRASP_OPENING, gripper=None, shoulder=None,
+            max_reach: float | None = None, min_reach: float | None = None) -> dict:
+    """Checks a target pose: reachable (the same arm model as :func:`pretouch.world.grasp`:
+    reach, height and back-angle limits) and collision-free; the free-floating gripper is
+    then simply there.
 
     Parameters
     ----------
     wrist : ndarray, shape (4, 4)
     opening : float
         Pad separation [m].
+    shoulder, max_reach, min_reach : optional
+        The reach model [m]; the C++ ``Reachability`` defaults when omitted.
 
     Returns
     -------
@@ -595,11 +616,9 @@ def move_to(world, wrist, opening: float = 0.09, gripper=None, shoulder=(-0.6, -
     """
     gripper = gripper or _w.Gripper()
     wrist = _pose("wrist", wrist)
-    p = wrist[:3, 3]
-    reach = float(np.linalg.norm(p - np.asarray(shoulder, float)))
-    if not (min_reach <= reach <= max_reach):
-        return {"ok": False, "reason": f"unreachable: wrist {reach:.3f} m from the shoulder "
-                f"(reach {min_reach}-{max_reach} m)", "wrist": wrist, "opening": opening}
+    why = reachability(shoulder, max_reach, min_reach).check(wrist)
+    if why:
+        return {"ok": False, "reason": f"unreachable: {why}", "wrist": wrist, "opening": opening}
     c = gripper.collision(world, wrist, opening)
     if c is not None:
         return {"ok": False, "reason": f"collision: {c[0]} with object {c[1]}", "wrist": wrist, "opening": opening}
@@ -607,7 +626,7 @@ def move_to(world, wrist, opening: float = 0.09, gripper=None, shoulder=(-0.6, -
 
 
 def approach(world, wrist, direction, *, speed: float | None = None, max_distance: float | None = None,
-             max_time: float = DEPLOYED_GIVE_UP, opening: float = 0.09, sensors=None,
+             max_time: float = DEPLOYED_GIVE_UP, opening: float = _GRASP_OPENING, sensors=None,
              stop_on: Sequence[str] = ("seashell",), seed: int = 0, gripper=None,
              trajectory_rate: float = 100.0, check_collision: bool = True) -> Motion:
     """Moves the wrist along ``direction`` at constant speed while the sensors report.
@@ -676,8 +695,8 @@ def approach(world, wrist, direction, *, speed: float | None = None, max_distanc
                 [reason, (hit, "collision")])
 
 
-def close(world, wrist, *, opening: float = 0.09, speed: float = 0.01, min_opening: float = 0.0,
-          force_limit: float = 25.0, sensors=None, stop_on: Sequence[str] = ("pressure",), seed: int = 0,
+def close(world, wrist, *, opening: float = _GRASP_OPENING, speed: float = 0.01, min_opening: float = 0.0,
+          force_limit: float = _GRASP_EFFORT, sensors=None, stop_on: Sequence[str] = ("pressure",), seed: int = 0,
           gripper=None, trajectory_rate: float = 100.0) -> Motion:
     """Closes the fingers at constant speed until a sensor detects, the force limit or the
     position limit (thesis 4.1: with ``stop_on=("seashell",)`` the pretouch sensor stops the
@@ -723,8 +742,8 @@ def close(world, wrist, *, opening: float = 0.09, speed: float = 0.01, min_openi
     t_force = None
     for t in np.arange(0.0, duration + 1e-12, 1.0 / trajectory_rate):
         w, o = path(t)
-        if max(_w.pad_pressure(world, gripper, w, o, True)["total"],
-               _w.pad_pressure(world, gripper, w, o, False)["total"]) >= force_limit:
+        if max(_w.pad_pressure(world, gripper, w, o, True).total,
+               _w.pad_pressure(world, gripper, w, o, False).total) >= force_limit:
             t_force = float(t)
             break
     return _run(world, gripper, path, duration, sensors, stop_on, seed, trajectory_rate,
