@@ -61,17 +61,13 @@ DoubleArray distance_arg(const py::handle& obj) {
 }  // namespace
 
 void pybind_sim(py::module_& m) {
-  py::class_<Material>(m, "Material")
-      .def(py::init<>())
-      .def_readwrite("reflection", &Material::reflection, "pressure reflection |R| in (0, 1]")
-      .def_readwrite("extra_attenuation", &Material::extra_attenuation, "added loss [Np/m]");
-
   py::class_<ChainConfig>(m, "ChainConfig")
       .def(py::init<>())
       .def_readwrite("sample_rate", &ChainConfig::sample_rate, "[Hz]")
       .def_readwrite("pipe", &ChainConfig::pipe, "acoustics.PipeGeometry of the cavity")
       .def_readwrite("obstacle_radius", &ChainConfig::obstacle_radius, "[m]")
-      .def_readwrite("material", &ChainConfig::material)
+      .def_readwrite("material", &ChainConfig::material, "world.Material facing the opening")
+      .def_readwrite("extra_attenuation", &ChainConfig::extra_attenuation, "added loss [Np/m]")
       .def_readwrite("mic_sensitivity", &ChainConfig::mic_sensitivity, "[V/Pa]")
       .def_readwrite("mic_noise_density", &ChainConfig::mic_noise_density, "[V/sqrt(Hz)]")
       .def_readwrite("amp_gain_db", &ChainConfig::amp_gain_db, "[dB]")
@@ -89,6 +85,8 @@ void pybind_sim(py::module_& m) {
       .def_static("default_pipe", &ChainConfig::default_pipe)
       .def("validate", [](const ChainConfig& c) { validate(c); });
 
+  m.def("reflection", [](const ChainConfig& c) { validate(c); return reflection(c); }, py::arg("config"),
+        "Pressure reflection sqrt(1 - absorption) of the facing material.");
   m.def(
       "effective_length",
       [](const ChainConfig& c, double h) { validate(c); return effective_length(c, h); },

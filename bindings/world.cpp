@@ -156,7 +156,7 @@ void pybind_world(py::module_& m) {
              mat.validate(name.c_str());
              return mat;
            }),
-           py::arg("name") = "diffuse", py::arg("optical") = "diffuse",
+           py::arg("name") = Material().name, py::arg("optical") = std::string(to_string(Material().optical)),
            py::arg("mirror_angle") = Material().mirror_angle,
            py::arg("specular_grazing_angle") = Material().specular_grazing_angle,
            py::arg("absorption") = Material().absorption, py::arg("porosity") = Material().porosity,

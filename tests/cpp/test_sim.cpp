@@ -134,7 +134,7 @@ TEST(SimCavity, CalibratedSensorReadsInTheThesisBand) {
 
 TEST(SimCavity, PorousMaterialLowersAndBroadensThePeak) {
   ChainConfig rigid, porous;
-  porous.material.reflection = std::sqrt(1.0 - 0.85);
+  porous.material.absorption = 0.85;
   std::vector<double> f;
   for (double x = 6000.0; x <= 12000.0; x += 5.0) f.push_back(x);
   auto peak = [&](const ChainConfig& c) {
@@ -204,7 +204,7 @@ TEST(SimChain, TimeVaryingDistanceWorksAndBadInputThrows) {
   EXPECT_THROW(chain.process(amb.data(), nullptr, d.data(), 7, n, s.data(), r.data()),
                std::invalid_argument);
   ChainConfig bad;
-  bad.material.reflection = 0.0;
+  bad.material.absorption = 1.0;
   EXPECT_THROW(SignalChain(bad, 1), std::invalid_argument);
   bad = ChainConfig{};
   bad.adc_bits = 0;

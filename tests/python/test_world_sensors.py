@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pretouch._core import world as _w
-from pretouch.world import parse_scene
+from pretouch.world import material, parse_scene
 from pretouch.world import sensors as S
 from pretouch.world.gripper import grasp_pose
 
@@ -97,7 +97,7 @@ def test_approach_toward_a_box_stops_at_the_detection_distance():
     h_detect = model.distance(S.THESIS_THRESHOLD, radius, plastic)
     # One model: the simulator's cavity puts 9,500 Hz at the same gap.
     sim_cavity = S.SimChainModel().sensor.replace(obstacle_radius=radius,
-                                                  material=S._sim.Material("plastic", plastic))
+                                                  material=material("plastic"))
     assert sim_cavity.resonance_frequency(h_detect) == pytest.approx(S.THESIS_THRESHOLD, abs=1e-6)
     assert h_detect == pytest.approx(2.3e-3, abs=0.05e-3)
     gap = 0.02 - m.travel

@@ -14,6 +14,16 @@ double check_distance(double h) {
 }
 }  // namespace
 
+world::Material rigid_material() {
+  world::Material m;
+  m.name = "rigid";
+  m.absorption = 0.0;
+  m.porosity = 0.0;
+  return m;
+}
+
+double reflection(const ChainConfig& c) { return std::sqrt(1.0 - c.material.absorption); }
+
 acoustics::PipeGeometry ChainConfig::default_pipe() {
   acoustics::PipeGeometry g;
   g.length = 6.0e-3;  // 5 mm brass pipe + 1.0 mm microphone front-cavity recess
@@ -29,9 +39,11 @@ void validate(const ChainConfig& c) {
   acoustics::validate(c.pipe);
   if (std::isnan(c.obstacle_radius) || !(c.obstacle_radius > 0.0))
     fail_argument("obstacle_radius", "> 0 m (or +inf)", c.obstacle_radius);
-  if (!(c.material.reflection > 0.0 && c.material.reflection <= 1.0))
-    fail_argument("reflection", "in (0, 1]", c.material.reflection);
-  require_non_negative("extra_attenuation", c.material.extra_attenuation);
+  c.material.validate("material");
+  if (!(c.material.absorption < 1.0))
+    fail_argument("absorption", "< 1 (a surface that reflects nothing closes no cavity)",
+                  c.material.absorption);
+  require_non_negative("extra_attenuation", c.extra_attenuation);
   require_positive("mic_sensitivity", c.mic_sensitivity);
   require_non_negative("mic_noise_density", c.mic_noise_density);
   require_finite("amp_gain_db", c.amp_gain_db);
@@ -55,7 +67,7 @@ double effective_length(const ChainConfig& c, double h) {
   const double dl = acoustics::radiation_end_correction(c.pipe);
   const double dl_obj = acoustics::obstacle_end_correction(h, c.pipe.radius, c.pipe.wall_thickness,
                                                            c.obstacle_radius);
-  return c.pipe.length + dl + c.material.reflection * dl_obj;
+  return c.pipe.length + dl + reflection(c) * dl_obj;
 }
 
 double material_attenuation(const ChainConfig& c, double h) {
@@ -64,8 +76,7 @@ double material_attenuation(const ChainConfig& c, double h) {
   const double dl_obj = acoustics::obstacle_end_correction(h, c.pipe.radius, c.pipe.wall_thickness,
                                                            c.obstacle_radius);
   const double eta = dl_obj / (dl + dl_obj);
-  return eta * -std::log(c.material.reflection) / (2.0 * effective_length(c, h)) +
-         c.material.extra_attenuation;
+  return eta * -std::log(reflection(c)) / (2.0 * effective_length(c, h)) + c.extra_attenuation;
 }
 
 namespace {

@@ -11,6 +11,8 @@ from dataclasses import dataclass, field, replace
 from .. import _checks
 from .._core import sim as _sim
 from ..acoustics import Pipe
+from ..materials import PRESETS, Material
+from ..materials import material as _material
 
 #: The C++ default-built chain: the one home of every SensorModel default.
 _DEFAULT = _sim.ChainConfig()
@@ -26,47 +28,11 @@ SENSOR_PIPE = Pipe._from_geometry(_sim.ChainConfig.default_pipe())
 BARE_PIPE = Pipe(length=5.0e-3, radius=2.5e-3)
 
 
-@dataclass(frozen=True)
-class Material:
-    """The object's surface as the cavity sees it.
-
-    Parameters
-    ----------
-    name : str
-    absorption : float
-        Normal-incidence energy absorption coefficient at about 10 kHz, in [0, 1).
-        The pressure reflection is ``sqrt(1 - absorption)``; it both shortens the
-        obstacle's end correction (sound leaks into the pores instead of being confined in
-        the gap) and adds loss to the resonance.
-    extra_attenuation : float
-        Further loss in the pipe [Np/m], >= 0.
-    """
-
-    name: str = "rigid"
-    absorption: float = 0.0
-    extra_attenuation: float = 0.0
-
-    @property
-    def reflection(self) -> float:
-        """Pressure reflection magnitude ``sqrt(1 - absorption)``."""
-        a = _checks.non_negative_float("absorption", self.absorption)
-        if a >= 1.0:
-            raise ValueError(f"absorption must be in [0, 1), got {a}")
-        return math.sqrt(1.0 - a)
-
-
-#: Typical high-frequency (4-8 kHz band) absorption coefficients from standard tables
-#: (e.g. Everest, Master Handbook of Acoustics, table of absorption coefficients;
-#: thin porous layers on a rigid backing), not measurements of the thesis's samples.
-MATERIALS = {
-    "glass": Material("glass", 0.02),
-    "metal foil": Material("metal foil", 0.02),
-    "plastic": Material("plastic", 0.03),
-    "wood": Material("wood", 0.08),
-    "paper": Material("paper", 0.15),
-    "cloth": Material("cloth", 0.45),
-    "foam": Material("foam", 0.85),
-}
+#: The surfaces of thesis Fig. 3.9, as presets of the project's one Material type
+#: (:mod:`pretouch.materials`: their absorption coefficients live there).
+MATERIALS = {name: _material(preset) for name, preset in (
+    ("glass", "glass"), ("metal foil", "foil"), ("plastic", "plastic"), ("wood", "wood"),
+    ("paper", "paper"), ("cloth", "cloth"), ("foam", "foam"))}
 
 
 @dataclass(frozen=True)
@@ -80,8 +46,12 @@ class SensorModel:
     obstacle_radius : float
         Radius d of the object facing the opening [m] (eq. 3.6); ``inf``: a large plane.
         Default 15 mm: a flat test object 3 cm across.
-    material : Material
-        The object's surface (rigid by default).
+    material : pretouch.materials.Material
+        The object's surface (rigid by default); the cavity reads its ``absorption``: the
+        pressure reflection is ``sqrt(1 - absorption)``, which both shortens the obstacle's
+        end correction and adds loss to the resonance.
+    extra_attenuation : float
+        Further loss in the pipe [Np/m], >= 0.
     sample_rate : float
         ADC rate per channel [Hz]: 44,100 (thesis) or 35,738 (PR2 path).
     mic_sensitivity : float
@@ -107,7 +77,8 @@ class SensorModel:
 
     pipe: Pipe = field(default=SENSOR_PIPE)
     obstacle_radius: float = _DEFAULT.obstacle_radius
-    material: Material = field(default_factory=Material)
+    material: Material = field(default=_DEFAULT.material)
+    extra_attenuation: float = _DEFAULT.extra_attenuation
     sample_rate: float = _DEFAULT.sample_rate
     mic_sensitivity: float = _DEFAULT.mic_sensitivity
     mic_noise_density: float = _DEFAULT.mic_noise_density
@@ -132,11 +103,16 @@ class SensorModel:
         return replace(self, **changes)
 
     def with_material(self, material) -> "SensorModel":
-        """This sensor facing ``material`` (a :class:`Material` or a key of :data:`MATERIALS`)."""
+        """This sensor facing ``material``: a :class:`Material`, a key of :data:`MATERIALS` or
+        a preset of :mod:`pretouch.materials`."""
         if isinstance(material, str):
-            if material not in MATERIALS:
-                raise ValueError(f"material must be one of {sorted(MATERIALS)}, got {material!r}")
-            material = MATERIALS[material]
+            if material in MATERIALS:
+                material = MATERIALS[material]
+            elif material in PRESETS:
+                material = _material(material)
+            else:
+                raise ValueError(f"material must be one of {sorted(set(MATERIALS) | set(PRESETS))}, "
+                                 f"got {material!r}")
         return replace(self, material=material)
 
     def _native(self) -> "_sim.ChainConfig":
@@ -151,11 +127,8 @@ class SensorModel:
         if not (r > 0):
             raise ValueError(f"obstacle_radius must be > 0 m (or inf), got {self.obstacle_radius!r}")
         c.obstacle_radius = r
-        m = _sim.Material()
-        m.reflection = self.material.reflection
-        m.extra_attenuation = _checks.non_negative_float("extra_attenuation",
-                                                         self.material.extra_attenuation)
-        c.material = m
+        c.material = self.material
+        c.extra_attenuation = _checks.non_negative_float("extra_attenuation", self.extra_attenuation)
         for name in ("mic_sensitivity", "agc_threshold", "agc_attack", "agc_release",
                      "output_swing", "adc_reference"):
             setattr(c, name, _checks.positive_float(name, getattr(self, name)))

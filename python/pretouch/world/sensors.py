@@ -34,6 +34,7 @@ from .. import _checks
 from .. import sim as _sim
 from .._core import world as _w
 from ..dsp import SeashellConfig, SeashellEstimator
+from ..materials import Material
 from .gripper import reachability
 
 #: The thesis's detection threshold (lower quartile of the readings at 3 mm) [Hz].
@@ -176,7 +177,7 @@ class PipeAudioModel:
         and energy absorption ``absorption``."""
         radius = float(obstacle_radius) if obstacle_radius > 0 else math.inf
         return self.sensor.replace(obstacle_radius=radius,
-                                   material=_sim.Material("facing", min(float(absorption), 0.999)))
+                                   material=Material(name="facing", absorption=min(float(absorption), 0.999)))
 
     def resonance_frequency(self, distance: float, obstacle_radius: float = math.inf,
                             absorption: float = 0.0) -> float:
@@ -283,7 +284,7 @@ class SimChainModel:
     def __call__(self, distance: np.ndarray, facing: dict, seed: int) -> dict:
         sim = _sim
         absorption = facing["absorption"][np.isfinite(distance)]
-        material = sim.Material("facing", float(np.median(absorption)) if absorption.size else 0.0)
+        material = Material(name="facing", absorption=float(np.median(absorption)) if absorption.size else 0.0)
         d = np.where(np.isfinite(distance), np.maximum(distance, 5e-5), np.inf)
         rec = sim.simulate([sim.QuietRoom(), sim.BandLimitedNoise(psd=self.stimulus_psd)], d, n=d.size,
                            sensor=self.sensor.with_material(material), seed=int(seed))

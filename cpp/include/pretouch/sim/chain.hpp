@@ -27,18 +27,12 @@
 
 #include "pretouch/acoustics/pipe.hpp"
 #include "pretouch/sim/noise.hpp"
+#include "pretouch/world/material.hpp"
 
 namespace pretouch::sim {
 
-/// Acoustic properties of the object's surface facing the opening.
-struct Material {
-  /// Normal-incidence pressure reflection magnitude |R| in (0, 1]; 1 = rigid (glass,
-  /// metal). A porous surface with energy absorption coefficient alpha_abs has
-  /// |R| = sqrt(1 - alpha_abs).
-  double reflection = 1.0;
-  /// Additional loss in the pipe [Np/m], >= 0, on top of what `reflection` implies.
-  double extra_attenuation = 0.0;
-};
+/// A rigid surface (absorption 0): the facing material of a default-built ChainConfig.
+world::Material rigid_material();
 
 /// The sensor: calibrated cavity geometry, microphone, amplifier, ADC.
 struct ChainConfig {
@@ -49,7 +43,12 @@ struct ChainConfig {
   acoustics::PipeGeometry pipe = default_pipe();
   /// Radius d of the object facing the opening [m] (eq. 3.6); +inf = large flat object.
   double obstacle_radius = 15.0e-3;
-  Material material{};
+  /// The surface facing the opening: the one Material type of the project (the world's).
+  /// The cavity reads only its acoustic `absorption` alpha_abs in [0, 1): the pressure
+  /// reflection is |R| = sqrt(1 - alpha_abs). Rigid by default.
+  world::Material material = rigid_material();
+  /// Additional loss in the pipe [Np/m], >= 0, on top of what the material implies.
+  double extra_attenuation = 0.0;
   double mic_sensitivity = 0.01778;     ///< WM-61A: -35 dB re 1 V/Pa [V/Pa]
   double mic_noise_density = 1.0e-7;    ///< mic self-noise (EIN 32 dB(A) SPL) [V/sqrt(Hz)]
   double amp_gain_db = 40.0;            ///< MAX9814 gain with the AGC idle [dB]
@@ -71,13 +70,16 @@ struct ChainConfig {
 /// Throws std::invalid_argument naming the first bad field.
 void validate(const ChainConfig& config);
 
+/// Pressure reflection |R| = sqrt(1 - material.absorption) of the facing surface.
+double reflection(const ChainConfig& config);
+
 /// Effective length of the cavity with the object at `distance` [m] (+inf: none) and
 /// the material's reduced obstacle correction: L + dL + |R| dL_obj(h) [m].
 double effective_length(const ChainConfig& config, double distance);
 
 /// Loss [Np/m] the material adds at `distance`: the termination's reflection falls by
 /// |R|^eta per round trip, eta = dL_obj / (dL + dL_obj) the object's share of the end
-/// correction, spread over 2 L_eff; plus material.extra_attenuation.
+/// correction, spread over 2 L_eff; plus extra_attenuation.
 double material_attenuation(const ChainConfig& config, double distance);
 
 /// Cavity pressure response at the microphone over the pressure outside, at each
