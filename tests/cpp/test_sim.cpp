@@ -2,6 +2,8 @@
 // against the acoustics model, and the signal chain's determinism and invariants.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -123,12 +125,22 @@ TEST(SimCavity, RigidObjectResponseIsTheAcousticsModels) {
 }
 
 TEST(SimCavity, CalibratedSensorReadsInTheThesisBand) {
-  // Thesis 3.3.1 / Fig. 3.11: 6-12 kHz for 0-10 mm, about 10.7 kHz at 10 mm.
+  // Thesis 3.3.1: 6-12 kHz for 0-10 mm (not fitted: what the calibrated cavity then gives).
   ChainConfig c;
   const double f1 = c.pipe.speed_of_sound / (4.0 * effective_length(c, 1e-3));
   const double f10 = c.pipe.speed_of_sound / (4.0 * effective_length(c, 10e-3));
   EXPECT_GT(f1, 6000.0);
   EXPECT_LT(f10, 12000.0);
+}
+
+TEST(SimCavity, RegressionFittedRecessReads10700HzAt10mm) {
+  // A regression of the one fitted cavity constant (docs/simulator.md, "Cavity"): the 1.0 mm
+  // diaphragm recess was chosen so that the sensor reads about 10.7 kHz at 10 mm (Fig. 3.11).
+  // Pinned to the value it gives, so that a change to the cavity model shows here.
+  ChainConfig c;
+  EXPECT_DOUBLE_EQ(c.pipe.length, 6.0e-3);
+  const double f10 = c.pipe.speed_of_sound / (4.0 * effective_length(c, 10e-3));
+  EXPECT_NEAR(f10, 10691.0, 1.0);
   EXPECT_NEAR(f10, 10700.0, 300.0);
 }
 
@@ -194,10 +206,25 @@ TEST(SimChain, CodesStayInRangeAndLoudSoundEngagesTheAgc) {
 TEST(SimChain, TimeVaryingDistanceWorksAndBadInputThrows) {
   ChainConfig c;
   const std::size_t n = 4096;
-  std::vector<double> amb(n, 0.0), d(n), s(n), r(n);
-  for (std::size_t i = 0; i < n; ++i) d[i] = 1e-3 + 9e-3 * static_cast<double>(i) / n;
+  std::vector<double> amb(n), d(n), s(n), r(n), s_fixed(n), r_fixed(n);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> normal(0.0, 0.05);  // about 68 dB SPL of ambient noise [Pa]
+  for (std::size_t i = 0; i < n; ++i) {
+    amb[i] = normal(rng);
+    d[i] = 1e-3 + 9e-3 * static_cast<double>(i) / n;
+  }
   SignalChain chain(c, 2);
-  EXPECT_NO_THROW(chain.process(amb.data(), nullptr, d.data(), n, n, s.data(), r.data()));
+  chain.process(amb.data(), nullptr, d.data(), n, n, s.data(), r.data());
+  // The same seed and sound with the gap held at 1 mm: the reference channel (no pipe) is
+  // identical, the sensing channel mostly not (the ramp moves the cavity block by block).
+  const double one_mm = 1e-3;
+  SignalChain fixed(c, 2);
+  fixed.process(amb.data(), nullptr, &one_mm, 1, n, s_fixed.data(), r_fixed.data());
+  EXPECT_EQ(r, r_fixed);
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < n; ++i) differ += s[i] != s_fixed[i];
+  EXPECT_GT(differ, n / 2);
+  for (std::size_t i = 0; i < n; ++i) ASSERT_TRUE(s[i] >= 0.0 && s[i] <= 255.0 && s[i] == std::floor(s[i]));
   d[10] = -1.0;
   EXPECT_THROW(chain.process(amb.data(), nullptr, d.data(), n, n, s.data(), r.data()),
                std::invalid_argument);

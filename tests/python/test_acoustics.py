@@ -34,8 +34,11 @@ def test_obstacle_correction_is_equation_3_6():
 # 13,500 Hz for the pipes with a = 5 mm and a = 1 mm" as the object goes from 5 mm to
 # almost 0. Assumed: the unflanged correction of the thesis's design equations, wall
 # w = 1.5 mm, a large flat object (d = inf), "almost 0" = 0.5 mm.
+@pytest.mark.regression
 @pytest.mark.parametrize("radius, at_5mm, at_contact", [(5e-3, 8500.0, 5000.0), (1e-3, 14500.0, 13500.0)])
-def test_thesis_figure_3_2_numbers(radius, at_5mm, at_contact):
+def test_regression_thesis_figure_3_2_numbers(radius, at_5mm, at_contact):
+    """A regression of a fitted value: the unstated wall w = 1.5 mm was chosen so that these
+    figures hold (docs/decisions.md, Acoustics 14)."""
     pipe = Pipe(length=5e-3, radius=radius, wall_thickness=1.5e-3)
     f5, f0 = pipe.resonance_frequency([5e-3, 0.5e-3])
     assert f5 == pytest.approx(at_5mm, rel=0.04)

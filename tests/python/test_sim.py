@@ -184,3 +184,12 @@ def test_source_gain_is_checked_at_construction():
         sim.WavSource("/a/path/given/as/the/gain.wav")
     with pytest.raises(ValueError, match="gain must be finite and >= 0"):
         sim.WhiteNoise(gain=-1.0)
+
+
+@pytest.mark.regression
+def test_regression_fitted_recess_reads_10_7_khz_at_10_mm():
+    """A regression of the one fitted cavity constant: the 1.0 mm diaphragm recess (acoustic
+    length 6 mm) was chosen so that the sensor reads about 10.7 kHz at 10 mm (thesis
+    Fig. 3.11). Pinned to what it gives (docs/simulator.md: 10,691 Hz)."""
+    assert SensorModel().pipe.length == 6.0e-3
+    assert SensorModel().resonance_frequency(10e-3) == pytest.approx(10691.0, abs=1.0)

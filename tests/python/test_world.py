@@ -61,16 +61,42 @@ def test_example_scene_files_load_and_render(tmp_path):
     assert load_pcd(str(tmp_path / "cloud.pcd")).shape == (480, 640, 3)
 
 
+def _footprint(world, i) -> np.ndarray:
+    """Convex hull (k, 2), counter-clockwise, of object i's vertices projected on x-y."""
+    from scipy.spatial import ConvexHull
+    pts = np.concatenate([world.world_mesh(i, p)[0][:, :2] for p in range(world.part_count(i))])
+    return pts[ConvexHull(pts).vertices]
+
+
+def _separated(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two convex polygons are disjoint: some edge normal separates them."""
+    for poly in (a, b):
+        edges = np.roll(poly, -1, axis=0) - poly
+        for n in np.stack([edges[:, 1], -edges[:, 0]], axis=1):
+            if (a @ n).max() < (b @ n).min() or (b @ n).max() < (a @ n).min():
+                return True
+    return False
+
+
+def test_footprint_separation_detects_overlap():
+    square = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+    assert _separated(square, square + [1.5, 0]) and not _separated(square, square + [0.9, 0.9])
+
+
 def test_random_scenes_are_deterministic_and_round_trip(tmp_path):
     a, b, c = random_scene(5, 6, target="juice_bottle"), random_scene(5, 6, target="juice_bottle"), random_scene(6, 6)
     assert a.to_toml() == b.to_toml() and a.to_toml() != c.to_toml()
     assert a.objects[0].kind == "juice_bottle"
     back = _scene(a.to_toml(), tmp_path)
     assert [(o.kind, o.x, o.y, o.yaw_deg) for o in back.objects] == [(o.kind, o.x, o.y, o.yaw_deg) for o in a.objects]
-    # no two bounding circles overlap
-    for i, o in enumerate(a.objects):
-        for p in a.objects[:i]:
-            assert np.hypot(o.x - p.x, o.y - p.y) > 0.02
+    # No two objects overlap: the footprints of the built meshes (convex hulls of every
+    # part's vertices on the table plane) are disjoint, by a separating axis.
+    world = a.build_world()
+    hulls = [_footprint(world, i) for i in range(world.object_count)]
+    assert len(hulls) == len(a.objects)
+    for i in range(len(hulls)):
+        for j in range(i):
+            assert _separated(hulls[i], hulls[j]), (a.objects[i].kind, a.objects[j].kind)
     with pytest.raises(ValueError, match="n_objects"):
         random_scene(0, 200)
 
@@ -144,7 +170,9 @@ def test_grasps_from_python_success_and_collision():
         grasp(world, np.eye(3), 0)
 
 
-def test_paper_box_is_crushed_at_default_effort_and_held_gently():
+@pytest.mark.regression
+def test_regression_paper_box_is_crushed_at_default_effort_and_held_gently():
+    """A regression of a fitted value: the paper's 0.3 N crush force was chosen for Table 4.1."""
     world = parse_scene({"objects": [{"kind": "paper_box", "position": [0.0, 0.0]}]}).build_world()
     wrist = grasp_pose([-0.015, 0.0, 0.785], [1, 0, 0], [0, 1, 0])
     assert grasp(world, wrist, 0).outcome == "crushed"

@@ -137,12 +137,16 @@ def test_close_until_contact_stops_at_the_object_width():
     assert 0.06 - 25.0 / 1e6 * 2 - 0.01 / 100 <= forced.final_opening <= 0.06  # 1e6 N/m wood
 
 
+@pytest.mark.regression
 @pytest.mark.parametrize("kind,pressure_ok", [("cookie_box", True), ("cup", True),
                                               ("paper_box", False), ("foil_box", False)])
-def test_table_4_1_pressure_vs_seashell(kind, pressure_ok):
+def test_regression_table_4_1_pressure_vs_seashell(kind, pressure_ok):
     """Thesis Table 4.1: the pressure pads stop the closing gripper before crushing the
     cookie box and the cup but not the folded paper and foil boxes; the seashell sensor
-    stops it before contact on all four."""
+    stops it before contact on all four.
+
+    A regression of fitted values, not a finding: the paper and foil crush forces (0.3 N,
+    0.25 N, below the pads' 0.4 N threshold) were chosen so that this table holds."""
     world = parse_scene({"objects": [{"kind": kind, "position": [0.0, 0.0]}]}).build_world()
     wrist = grasp_pose([0.0, 0.0, TABLE + 0.04], [1, 0, 0], [0, 1, 0])
     if kind == "cookie_box":  # 15 cm long in x: grasp its end, palm clear of it
@@ -176,14 +180,26 @@ def test_same_seed_same_log_and_another_seed_differs():
 
 
 def test_default_model_reads_the_distance():
-    """The default model (pretouch.sim's chain when installed, else the pipe model) reads
-    lower near the box than far from it."""
+    """The default model (pretouch.sim's signal chain) reads the cavity's resonance at the
+    distance: over a 19 mm approach its readings follow f0(h) of the same cavity (at each
+    block's mean gap, half a block's 0.23 mm travel beyond its end) with correlation 0.91
+    and slope 0.92 (seed 0), within 78 Hz on average inside 5 mm."""
     w = _box_world()
     m = S.approach(w, _side(0.03 + 0.02 - 0.045), [0, -1, 0], sensors=[S.SeashellSensor()], stop_on=(),
                    max_distance=0.019, speed=0.01)
-    f = m.logs["seashell"]["frequency"]
+    log = m.logs["seashell"]
+    f = log["frequency"]
     assert np.all(np.isfinite(f)) and f.size >= 30
-    assert np.median(f[-5:]) < np.median(f[:5])
+    assert isinstance(S.default_model(), S.SimChainModel)
+    half_block = 0.01 * 2048 / 44100 / 2
+    model = S.PipeAudioModel()  # the same cavity model, for f0(h)
+    f0 = np.array([model.resonance_frequency(d + half_block, r, 0.03)
+                   for d, r in zip(log["distance"], log["obstacle_radius"])])
+    assert np.corrcoef(f, f0)[0, 1] > 0.8
+    slope = np.polyfit(f0, f, 1)[0]
+    assert 0.7 < slope < 1.3
+    near = log["distance"] < 5e-3
+    assert near.sum() >= 8 and np.mean(np.abs(f - f0)[near]) < 200.0
 
 
 def test_bad_input_raises_naming_the_parameter():
