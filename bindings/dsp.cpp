@@ -68,24 +68,36 @@ py::array_t<double> to_array(const std::vector<double>& v) {
   return a;
 }
 
-py::dict readings_dict(const std::vector<SeashellReading>& readings) {
+// The readings of one call, bound as one object (Open3D style) with a numpy column per
+// field; `spectra` holds the Fig. 3.7 stages when asked for (a dict of arrays, keyed as
+// the stage names).
+struct Readings {
+  py::array_t<double> time, frequency, snr, peak_value, peak_bin;
+  py::dict spectra;
+};
+
+Readings make_readings(const std::vector<SeashellReading>& readings) {
   const auto n = static_cast<py::ssize_t>(readings.size());
-  py::array_t<double> time(n), frequency(n), snr(n), value(n), bin(n);
+  Readings out{py::array_t<double>(n), py::array_t<double>(n), py::array_t<double>(n),
+               py::array_t<double>(n), py::array_t<double>(n), py::dict()};
   for (py::ssize_t i = 0; i < n; ++i) {
     const SeashellReading& r = readings[static_cast<std::size_t>(i)];
-    time.mutable_at(i) = r.time;
-    frequency.mutable_at(i) = r.frequency;
-    snr.mutable_at(i) = r.snr;
-    value.mutable_at(i) = r.peak_value;
-    bin.mutable_at(i) = r.peak_bin;
+    out.time.mutable_at(i) = r.time;
+    out.frequency.mutable_at(i) = r.frequency;
+    out.snr.mutable_at(i) = r.snr;
+    out.peak_value.mutable_at(i) = r.peak_value;
+    out.peak_bin.mutable_at(i) = r.peak_bin;
   }
-  py::dict d;
-  d["time"] = time;
-  d["frequency"] = frequency;
-  d["snr"] = snr;
-  d["peak_value"] = value;
-  d["peak_bin"] = bin;
-  return d;
+  return out;
+}
+
+py::array_t<double> join(const std::vector<const py::array_t<double>*>& parts) {
+  py::ssize_t n = 0;
+  for (const auto* p : parts) n += p->size();
+  py::array_t<double> out(n);
+  double* o = out.mutable_data();
+  for (const auto* p : parts) o = std::copy(p->data(), p->data() + p->size(), o);
+  return out;
 }
 
 // A 1-D channel of samples; finiteness is checked by the estimator itself (fast scan).
@@ -270,7 +282,7 @@ void pybind_dsp(py::module_& m) {
               py::gil_scoped_release release;
               e.push(s.data(), r.data(), static_cast<std::size_t>(s.size()), out);
             }
-            return readings_dict(out);
+            return make_readings(out);
           },
           py::arg("sensing"), py::arg("reference"))
       .def(
@@ -291,7 +303,7 @@ void pybind_dsp(py::module_& m) {
               e.push_interleaved(f.data(), static_cast<std::size_t>(f.size()) / n_channels,
                                  n_channels, sensing_channel, reference_channel, out);
             }
-            return readings_dict(out);
+            return make_readings(out);
           },
           py::arg("frames"), py::arg("n_channels"), py::arg("sensing_channel"),
           py::arg("reference_channel"))
@@ -334,24 +346,56 @@ void pybind_dsp(py::module_& m) {
                 }
               }
             }
-            py::dict d = readings_dict(out);
+            Readings result = make_readings(out);
             if (return_spectra) {
-              d["reference_psd"] = ref;
-              d["sensing_psd"] = sen;
-              d["subtracted"] = sub;
-              d["smoothed"] = smo;
+              result.spectra["frequencies"] = to_array(e.frequencies());
+              result.spectra["reference_psd"] = ref;
+              result.spectra["sensing_psd"] = sen;
+              result.spectra["subtracted"] = sub;
+              result.spectra["smoothed"] = smo;
             }
-            return d;
+            return result;
           },
           py::arg("sensing"), py::arg("reference"), py::arg("start_time") = 0.0,
           py::arg("return_spectra") = false)
-      .def("last_spectra", [](const SeashellEstimator& e) {
-        const SeashellSpectra& s = e.last_spectra();
-        py::dict d;
-        d["reference_psd"] = to_array(s.reference);
-        d["sensing_psd"] = to_array(s.sensing);
-        d["subtracted"] = to_array(s.subtracted);
-        d["smoothed"] = to_array(s.smoothed);
-        return d;
-      });
+      .def("last_spectra", [](const SeashellEstimator& e) { return e.last_spectra(); });
+
+  py::class_<SeashellSpectra>(m, "SeashellSpectra",
+                              "The four stages of Fig. 3.7 for one reading, each (n_freq,).")
+      .def_property_readonly("reference_psd", [](const SeashellSpectra& s) { return to_array(s.reference); },
+                             "(a) Welch PSD of the reference channel [unit^2/Hz]")
+      .def_property_readonly("sensing_psd", [](const SeashellSpectra& s) { return to_array(s.sensing); },
+                             "(b) Welch PSD of the sensing channel [unit^2/Hz]")
+      .def_property_readonly("subtracted", [](const SeashellSpectra& s) { return to_array(s.subtracted); },
+                             "(c) after spectral subtraction [dB or unit^2/Hz]")
+      .def_property_readonly("smoothed", [](const SeashellSpectra& s) { return to_array(s.smoothed); },
+                             "(d) after the moving average");
+
+  py::class_<Readings>(m, "Readings", R"doc(Readings of the seashell pipeline, one per block of N samples.
+
+Attributes: time [s] (block ends), frequency [Hz], snr [dB] (eq. 3.15 of the smoothed
+subtracted spectrum), peak_value [dB, or power for linear subtraction], peak_bin [bins],
+each an ndarray of shape (n,); spectra, with return_spectra, a dict of "frequencies"
+(n_freq,) and the four stages of Fig. 3.7, "reference_psd", "sensing_psd", "subtracted",
+"smoothed", each (n, n_freq), else empty.)doc")
+      .def_readonly("time", &Readings::time)
+      .def_readonly("frequency", &Readings::frequency)
+      .def_readonly("snr", &Readings::snr)
+      .def_readonly("peak_value", &Readings::peak_value)
+      .def_readonly("peak_bin", &Readings::peak_bin)
+      .def_readonly("spectra", &Readings::spectra)
+      .def("__len__", [](const Readings& r) { return r.time.size(); })
+      .def("__repr__", [](const Readings& r) { return "Readings(n=" + std::to_string(r.time.size()) + ")"; })
+      .def_static(
+          "concatenate",
+          [](const std::vector<const Readings*>& parts) {
+            auto column = [&](py::array_t<double> Readings::*field) {
+              std::vector<const py::array_t<double>*> cols;
+              for (const Readings* p : parts) cols.push_back(&(p->*field));
+              return join(cols);
+            };
+            return Readings{column(&Readings::time), column(&Readings::frequency), column(&Readings::snr),
+                            column(&Readings::peak_value), column(&Readings::peak_bin), py::dict()};
+          },
+          py::arg("parts"), "Joins readings in order (spectra are dropped).");
 }

@@ -190,17 +190,15 @@ class Pipe:
                                                                        extra_attenuation))
 
     def check(self, distance: float = math.inf, obstacle_radius: float = math.inf,
-              strict: bool = False) -> dict:
+              strict: bool = False) -> "_acoustics.DesignCheck":
         """Plane-wave (ka < 1.8412) and lumped-element (kL < 1) checks at ``distance``.
 
-        Returns a dict with ``frequency``, ``ka``, ``kl``, ``plane_wave``,
-        ``lumped_element`` and ``warnings``. Each failed check is also issued as an
-        :class:`AcousticsWarning`, or raised as ValueError when ``strict``.
+        Returns the bound ``DesignCheck``: ``frequency`` [Hz], ``ka``, ``kl``,
+        ``plane_wave``, ``lumped_element`` and ``warnings``. Each failed check is also issued
+        as an :class:`AcousticsWarning`, or raised as ValueError when ``strict``.
         """
         c = _acoustics.check_design(self._geometry(), float(distance), obstacle_radius)
-        result = {"frequency": c.frequency, "ka": c.ka, "kl": c.kl,
-                  "plane_wave": c.plane_wave, "lumped_element": c.lumped_element,
-                  "warnings": list(c.warnings)}
+        result = c
         for message in c.warnings:
             if strict:
                 raise ValueError(f"pipe (length={self.length}, radius={self.radius}): {message}")

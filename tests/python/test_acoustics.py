@@ -83,7 +83,7 @@ def test_design_checks_warn_and_strict_raises():
     short = Pipe(length=2.5e-3)  # thesis: the 2.5 mm pipe is near the lumped regime
     with pytest.warns(AcousticsWarning, match="lumped-element"):
         result = short.check()
-    assert result["lumped_element"] and result["kl"] < 1.0
+    assert result.lumped_element and result.kl < 1.0 and not Pipe().check().lumped_element
     fat = Pipe(length=1e-3, radius=20e-3)
     with pytest.raises(ValueError, match="plane-wave"):
         fat.check(strict=True)

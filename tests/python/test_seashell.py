@@ -159,3 +159,17 @@ def test_estimators_in_threads_match_sequential(rng):
         threaded = list(pool.map(lambda sr: process(*sr).frequency, pairs))
     for a, b in zip(sequential, threaded):
         np.testing.assert_array_equal(a, b)
+
+
+def test_readings_are_a_bound_result_class(rng):
+    s, r = cavity_channels(rng, 2e-3, seconds=0.2)
+    est = SeashellEstimator()
+    a, b = est.push(s[:5000], r[:5000]), est.push(s[5000:], r[5000:])
+    assert type(a) is Readings and len(a) == 2 and a.spectra == {}
+    whole = Readings.concatenate([a, b])
+    np.testing.assert_array_equal(whole.frequency, process(s, r).frequency)
+    assert len(Readings.concatenate([])) == 0
+    sp = est.last_spectra()
+    np.testing.assert_allclose(sp.subtracted, 10 * np.log10(sp.sensing_psd / sp.reference_psd),
+                               rtol=1e-12, atol=1e-12)
+    assert sp.smoothed.shape == est.frequencies.shape == (513,)

@@ -17,7 +17,7 @@ the two can be compared. Every default and preset is defined once, in the C++
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -194,52 +194,13 @@ class SeashellConfig:
         return c
 
 
-@dataclass(frozen=True)
-class Readings:
-    """Readings of the seashell pipeline, one entry per block of N samples.
-
-    Attributes
-    ----------
-    time : ndarray, shape (n,)
-        End of each block [s].
-    frequency : ndarray, shape (n,)
-        Refined resonance frequency [Hz].
-    snr : ndarray, shape (n,)
-        SNR (3.15) of the smoothed subtracted spectrum [dB].
-    peak_value : ndarray, shape (n,)
-        Smoothed subtracted spectrum at the peak [dB] (power for linear subtraction).
-    peak_bin : ndarray, shape (n,)
-        Refined peak position [bins].
-    spectra : dict of ndarray, optional
-        With ``return_spectra``: "frequencies" (n_freq,) and the four stages of Fig. 3.7,
-        "reference_psd", "sensing_psd", "subtracted", "smoothed", each (n, n_freq).
-    """
-
-    time: np.ndarray
-    frequency: np.ndarray
-    snr: np.ndarray
-    peak_value: np.ndarray
-    peak_bin: np.ndarray
-    spectra: dict = field(default_factory=dict)
-
-    def __len__(self) -> int:
-        return int(self.time.size)
-
-    @classmethod
-    def _from_native(cls, d: dict, frequencies: np.ndarray | None = None) -> "Readings":
-        spectra = {k: d[k] for k in ("reference_psd", "sensing_psd", "subtracted", "smoothed") if k in d}
-        if spectra and frequencies is not None:
-            spectra["frequencies"] = frequencies
-        return cls(d["time"], d["frequency"], d["snr"], d["peak_value"], d["peak_bin"], spectra)
-
-    @classmethod
-    def concatenate(cls, parts: list) -> "Readings":
-        """Joins readings in order (spectra are dropped)."""
-        if not parts:
-            empty = np.empty(0)
-            return cls(empty, empty, empty, empty, empty)
-        return cls(*(np.concatenate([getattr(p, f) for p in parts])
-                     for f in ("time", "frequency", "snr", "peak_value", "peak_bin")))
+#: Readings of the seashell pipeline (a bound C++ result class): ``time`` [s] (block ends),
+#: ``frequency`` [Hz], ``snr`` [dB], ``peak_value`` [dB] (power for linear subtraction) and
+#: ``peak_bin`` [bins], each shape (n,); ``spectra``, with ``return_spectra``, a dict of
+#: ``"frequencies"`` (n_freq,) and the four stages of Fig. 3.7, ``"reference_psd"``,
+#: ``"sensing_psd"``, ``"subtracted"``, ``"smoothed"``, each (n, n_freq). ``len()`` is n;
+#: ``Readings.concatenate(parts)`` joins readings in order.
+Readings = _dsp.Readings
 
 
 class SeashellEstimator:
@@ -301,7 +262,7 @@ class SeashellEstimator:
             Non-finite samples, non-real dtypes, wrong shapes or unequal lengths; the
             estimator's state is unchanged.
         """
-        return Readings._from_native(self._native.push(sensing, reference))
+        return self._native.push(sensing, reference)
 
     def push_interleaved(self, frames, n_channels: int = 2, sensing_channel: int = 0,
                          reference_channel: int = 1) -> Readings:
@@ -316,16 +277,16 @@ class SeashellEstimator:
         sensing_channel, reference_channel : int
             Which channel of each frame is which.
         """
-        return Readings._from_native(self._native.push_interleaved(
+        return self._native.push_interleaved(
             frames, _checks.positive_int("n_channels", n_channels),
             _checks.positive_int("sensing_channel", sensing_channel, minimum=0),
-            _checks.positive_int("reference_channel", reference_channel, minimum=0)))
+            _checks.positive_int("reference_channel", reference_channel, minimum=0))
 
-    def last_spectra(self) -> dict:
-        """The four spectra of the latest reading (Fig. 3.7), each (n_freq,)."""
-        d = self._native.last_spectra()
-        d["frequencies"] = self.frequencies
-        return d
+    def last_spectra(self) -> "_dsp.SeashellSpectra":
+        """The four spectra of the latest reading (Fig. 3.7): ``reference_psd``,
+        ``sensing_psd``, ``subtracted``, ``smoothed``, each (n_freq,) at
+        :attr:`frequencies`."""
+        return self._native.last_spectra()
 
 
 def process(sensing, reference, config: SeashellConfig | None = None, start_time: float = 0.0,
@@ -352,8 +313,7 @@ def process(sensing, reference, config: SeashellConfig | None = None, start_time
         Channels shorter than one reading, of unequal length, non-finite or non-real.
     """
     est = SeashellEstimator(config)
-    d = est._native.process(sensing, reference, float(start_time), bool(return_spectra))
-    return Readings._from_native(d, est.frequencies if return_spectra else None)
+    return est._native.process(sensing, reference, float(start_time), bool(return_spectra))
 
 
 def process_wav(path, config: SeashellConfig | None = None, sensing_channel: int = 0,
