@@ -120,21 +120,22 @@ void pybind_world(py::module_& m) {
         py::arg("sx"), py::arg("sy"), py::arg("sz"));
   m.def("make_frustum",
         [](double rb, double rt, double h, int n) { return mesh_out(make_frustum(rb, rt, h, n)); },
-        py::arg("r_bottom"), py::arg("r_top"), py::arg("height"), py::arg("segments") = 32);
+        py::arg("r_bottom"), py::arg("r_top"), py::arg("height"), py::arg("segments") = kRoundSegments);
   m.def("make_cylinder", [](double r, double h, int n) { return mesh_out(make_cylinder(r, h, n)); },
-        py::arg("radius"), py::arg("height"), py::arg("segments") = 32);
+        py::arg("radius"), py::arg("height"), py::arg("segments") = kRoundSegments);
   m.def("make_gable_box",
         [](double sx, double sy, double bh, double gh, double fh, double ft) {
           return mesh_out(make_gable_box(sx, sy, bh, gh, fh, ft));
         },
         py::arg("sx"), py::arg("sy"), py::arg("body_height"), py::arg("gable_height"),
-        py::arg("fin_height") = 0.01, py::arg("fin_thickness") = 0.004);
+        py::arg("fin_height") = kGableFinHeight, py::arg("fin_thickness") = kGableFinThickness);
   m.def("make_studded_brick",
         [](double sx, double sy, double sz, int nx, int ny, double r, double h, int n) {
           return mesh_out(make_studded_brick(sx, sy, sz, nx, ny, r, h, n));
         },
         py::arg("sx"), py::arg("sy"), py::arg("sz"), py::arg("nx"), py::arg("ny"),
-        py::arg("stud_radius") = 0.0024, py::arg("stud_height") = 0.0017, py::arg("segments") = 16);
+        py::arg("stud_radius") = kStudRadius, py::arg("stud_height") = kStudHeight,
+        py::arg("segments") = kStudSegments);
   m.def("mesh_volume",
         [](const py::handle& v, const py::handle& t) { return mesh_arg(v, t, "mesh").volume(); },
         py::arg("vertices"), py::arg("triangles"));
@@ -195,9 +196,10 @@ void pybind_world(py::module_& m) {
              t.material = material;
              return World(t);
            }),
-           py::arg("table_height") = 0.75, py::arg("table_center") = std::vector<double>{0.0, 0.0},
-           py::arg("table_size") = std::vector<double>{1.2, 0.8}, py::arg("table_thickness") = 0.03,
-           py::arg("table_material") = Material())
+           py::arg("table_height") = Table().height,
+           py::arg("table_center") = std::vector<double>{Table().center_x, Table().center_y},
+           py::arg("table_size") = std::vector<double>{Table().size_x, Table().size_y},
+           py::arg("table_thickness") = Table().thickness, py::arg("table_material") = Table().material)
       .def(
           "add_object",
           [](World& w, const std::string& name, const py::handle& pose, const py::list& parts, double mass) {
@@ -312,9 +314,11 @@ void pybind_world(py::module_& m) {
              p.grazing_angle = grazing_angle;
              return DepthCamera(p);
            }),
-           py::arg("width") = 640, py::arg("height") = 480, py::arg("fx") = 525.0, py::arg("fy") = 525.0,
-           py::arg("cx") = 319.5, py::arg("cy") = 239.5, py::arg("min_range") = 0.5, py::arg("max_range") = 4.0,
-           py::arg("noise_k") = 1.6e-3, py::arg("disparity_step") = 0.125, py::arg("baseline") = 0.075,
+           py::arg("width") = CameraParams().width, py::arg("height") = CameraParams().height,
+           py::arg("fx") = CameraParams().fx, py::arg("fy") = CameraParams().fy, py::arg("cx") = CameraParams().cx,
+           py::arg("cy") = CameraParams().cy, py::arg("min_range") = CameraParams().min_range,
+           py::arg("max_range") = CameraParams().max_range, py::arg("noise_k") = CameraParams().noise_k,
+           py::arg("disparity_step") = CameraParams().disparity_step, py::arg("baseline") = CameraParams().baseline,
            py::arg("grazing_angle") = CameraParams().grazing_angle)
       .def_property_readonly("width", [](const DepthCamera& c) { return c.params().width; })
       .def_property_readonly("height", [](const DepthCamera& c) { return c.params().height; })

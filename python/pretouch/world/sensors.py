@@ -403,12 +403,12 @@ class BeamSensor:
     beam_x : sequence of 4 floats
         Wrist-frame x of channels 1-4 [m] (:data:`BEAM_X`, assumed).
     transparent_transmission : float
-        IR power fraction passing each transparent surface (0.9).
+        IR power fraction passing each transparent surface (0.9, the C++ ``BeamParams``).
     """
 
     rate: float = 500.0
     beam_x: Sequence[float] = BEAM_X
-    transparent_transmission: float = 0.9
+    transparent_transmission: float = _w.BeamParams().transparent_transmission
 
     name = "beam"
 

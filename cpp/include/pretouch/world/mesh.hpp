@@ -45,21 +45,30 @@ TriangleMesh make_box(double sx, double sy, double sz);
 
 /// A closed frustum of a cone (a cylinder when r_bottom == r_top; a cone when r_top == 0),
 /// axis z, base on z = 0, `segments` facets around (>= 3). Radii [m], height [m].
-TriangleMesh make_frustum(double r_bottom, double r_top, double height, int segments = 32);
+/// Default facets around a round shape: 32 keeps a 4 cm bottle's polygon within 0.2 % of its
+/// radius (1 - cos(pi / 32)).
+inline constexpr int kRoundSegments = 32;
+/// Default gable-carton fin [m], and Lego-like studs: radius, height [m] and facets.
+inline constexpr double kGableFinHeight = 0.01, kGableFinThickness = 0.004;
+inline constexpr double kStudRadius = 0.0024, kStudHeight = 0.0017;
+inline constexpr int kStudSegments = 16;
+
+TriangleMesh make_frustum(double r_bottom, double r_top, double height, int segments = kRoundSegments);
 
 /// A cylinder: make_frustum(radius, radius, height, segments).
-TriangleMesh make_cylinder(double radius, double height, int segments = 32);
+TriangleMesh make_cylinder(double radius, double height, int segments = kRoundSegments);
 
 /// A gable-top carton (milk box): a box sx x sy x body_height with a roof of height
 /// `gable_height` whose ridge runs along y, and a fin of thickness `fin_thickness` and
 /// height `fin_height` along the ridge. Sizes [m].
 TriangleMesh make_gable_box(double sx, double sy, double body_height, double gable_height,
-                            double fin_height = 0.01, double fin_thickness = 0.004);
+                            double fin_height = kGableFinHeight,
+                            double fin_thickness = kGableFinThickness);
 
 /// A Lego-like brick: a box sx x sy x sz with nx x ny cylindrical studs of radius
 /// `stud_radius` and height `stud_height` on top, on a pitch of sx / nx and sy / ny.
 TriangleMesh make_studded_brick(double sx, double sy, double sz, int nx, int ny,
-                                double stud_radius = 0.0024, double stud_height = 0.0017,
-                                int segments = 16);
+                                double stud_radius = kStudRadius, double stud_height = kStudHeight,
+                                int segments = kStudSegments);
 
 }  // namespace pretouch::world
