@@ -65,7 +65,7 @@ def main() -> None:
     t0 = time.perf_counter()
     ref = numpy_first_hits(pose[:3, 3], d, tris)
     ref_dt = time.perf_counter() - t0
-    hit = world.cast(np.repeat(pose[:3, 3][None], len(d), 0), d)["distance"] / np.linalg.norm(d, axis=1)
+    hit = world.cast(np.repeat(pose[:3, 3][None], len(d), 0), d).distance / np.linalg.norm(d, axis=1)
     both = np.isfinite(ref) & np.isfinite(hit)
     assert (np.isfinite(ref) == np.isfinite(hit)).mean() > 0.999
     assert np.allclose(ref[both], hit[both], atol=1e-4)

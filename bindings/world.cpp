@@ -87,6 +87,12 @@ TriangleMesh mesh_arg(const py::handle& vertices, const py::handle& triangles, c
   return m;
 }
 
+// What a batch of rays hit, one row per ray.
+struct RayHits {
+  py::array_t<double> distance, points, normals;
+  py::array_t<std::int32_t> object, part;
+};
+
 // The four beams of one reading, bound as one object with a column per field.
 struct BeamReadings {
   std::array<BeamReading, 4> beams;
@@ -113,6 +119,16 @@ py::array_t<double> vec3_out(const Eigen::Vector3d& x) {
 }  // namespace
 
 void pybind_world(py::module_& m) {
+  py::class_<RayHits>(m, "RayHits", R"doc(What a batch of n rays hit: distance (n,) [m] (inf: nothing),
+points (n, 3) and normals (n, 3) [m] (NaN: nothing), object (n,) (an index, TABLE or NOTHING)
+and part (n,).)doc")
+      .def_readonly("distance", &RayHits::distance)
+      .def_readonly("points", &RayHits::points)
+      .def_readonly("normals", &RayHits::normals)
+      .def_readonly("object", &RayHits::object)
+      .def_readonly("part", &RayHits::part)
+      .def("__len__", [](const RayHits& h) { return h.distance.size(); });
+
   m.attr("TABLE") = kTable;
   m.attr("NOTHING") = kNothing;
 
@@ -272,13 +288,7 @@ void pybind_world(py::module_& m) {
                 pa[i] = h.part;
               }
             }
-            py::dict r;
-            r["distance"] = dist;
-            r["points"] = pts;
-            r["normals"] = nrm;
-            r["object"] = obj;
-            r["part"] = part;
-            return r;
+            return RayHits{dist, pts, nrm, obj, part};
           },
           py::arg("origins"), py::arg("directions"),
           py::arg("max_distance") = std::numeric_limits<double>::infinity())

@@ -143,9 +143,9 @@ def test_camera_and_pose_arguments_are_checked():
 def test_ray_cast_hits_a_box_at_the_closed_form_distance():
     world = parse_scene({"objects": [{"kind": "box", "size": [0.1, 0.1, 0.2], "position": [0.2, 0.0]}]}).build_world()
     hit = world.cast(np.array([[-1.0, 0.0, 0.8]]), np.array([[1.0, 0.0, 0.0]]))
-    assert hit["object"][0] == 0
-    assert hit["distance"][0] == pytest.approx(1.15, abs=1e-6)
-    np.testing.assert_allclose(hit["normals"][0], [-1, 0, 0], atol=1e-9)
+    assert hit.object[0] == 0
+    assert hit.distance[0] == pytest.approx(1.15, abs=1e-6)
+    np.testing.assert_allclose(hit.normals[0], [-1, 0, 0], atol=1e-9)
 
 
 def test_grasps_from_python_success_and_collision():
@@ -185,7 +185,7 @@ def test_mesh_files_load_through_trimesh(tmp_path):
     scene = _scene('[[objects]]\nkind = "mesh"\nfile = "b.stl"\nunits_scale = 0.001\nmaterial = "plastic"\n'
                    'position = [0.0, 0.0]\n', tmp_path)
     hit = scene.build_world().cast(np.array([[-1.0, 0.0, 0.77]]), np.array([[1.0, 0.0, 0.0]]))
-    assert hit["distance"][0] == pytest.approx(0.95, abs=1e-6)
+    assert hit.distance[0] == pytest.approx(0.95, abs=1e-6)
     with pytest.raises(SceneError, match="file"):
         _scene('[[objects]]\nkind = "mesh"\nfile = "nope.stl"\nposition = [0, 0]\n', tmp_path)
 
