@@ -1,6 +1,7 @@
 """The simulated sensor: calibrated cavity, microphone, amplifier and ADC, and materials.
 
-Every default is a datasheet value or a calibration documented in docs/simulator.md.
+Every default is a datasheet value or a calibration documented in docs/simulator.md, written
+once in the C++ ``ChainConfig`` and read from the binding here.
 """
 
 from __future__ import annotations
