@@ -1,4 +1,4 @@
-"""Sensors carried by the gripper, and the motions that read them (issue 5, section 3).
+"""Sensors carried by the gripper, and the motions that read them.
 
 Three sensors, each sampled at its own rate along a motion:
 
