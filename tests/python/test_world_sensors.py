@@ -243,3 +243,25 @@ def test_record_writes_traces_and_a_rerun_file(tmp_path):
         assert out["rrd"].stat().st_size > 10_000
     with pytest.raises(ValueError, match="target"):
         record.run(scenes / "pretouch_grasping.toml", tmp_path / "x.rrd", log=lambda *_: None)
+
+
+def test_deployed_sensor_reads_on_the_pr2_scale():
+    """preset("deployed"): 8,650 Hz on the PR2 node's 2.58 %-low scale, read by the
+    deployed_pr2 DSP at 35,738 Hz; it stops closer to the face than the thesis's 9,500 Hz
+    (seed 1: 1.4 mm against 3.4 mm), near where the cavity's f0 is 8,650 / 0.9742 Hz
+    (1.38 mm before this 15 mm plastic face)."""
+    deployed = S.SeashellSensor.preset("deployed")
+    assert deployed.model.config == S.SeashellConfig.preset("deployed_pr2")
+    assert deployed.model.sample_rate == 35738.0
+    assert deployed.rate == pytest.approx(35738 / 1524)
+    w = _box_world()
+    start = _side(0.03 + 0.02 - 0.045)
+    gaps = {}
+    for name in ("thesis", "deployed"):
+        m = S.approach(w, start, [0, -1, 0], sensors=[S.SeashellSensor.preset(name)], max_distance=0.03,
+                       seed=1)
+        assert m.stop_reason == "seashell"
+        gaps[name] = 0.02 - m.travel
+    h_true = S.PipeAudioModel().distance(8650.0 / (34 / (35738 / 1024)), 0.015, 0.03)
+    assert gaps["deployed"] < gaps["thesis"]
+    assert gaps["deployed"] == pytest.approx(h_true, abs=0.6e-3)

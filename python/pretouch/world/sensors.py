@@ -270,8 +270,11 @@ class SimChainModel:
 
     def __init__(self, config: SeashellConfig | None = None, stimulus_psd: float = 1e-9) -> None:
         self.config = SeashellConfig() if config is None else config
+        if not isinstance(self.config, SeashellConfig):
+            raise ValueError(f"config must be a SeashellConfig, got {type(self.config).__name__}")
         self.stimulus_psd = _checks.positive_float("stimulus_psd", stimulus_psd)
-        self.sensor = _sim.SensorModel()
+        # The ADC samples at the DSP's rate (35,738 Hz for the deployed PR2 preset).
+        self.sensor = _sim.SensorModel(sample_rate=self.config.sample_rate)
 
     @property
     def sample_rate(self) -> float:
@@ -344,10 +347,17 @@ class SeashellSensor:
 
     @classmethod
     def preset(cls, name: str, **kwargs) -> "SeashellSensor":
-        """``"thesis"`` (9,500 Hz) or ``"deployed"`` (8,650 Hz)."""
+        """``"thesis"`` (9,500 Hz, the thesis's DSP) or ``"deployed"`` (8,650 Hz).
+
+        The deployed threshold is on the PR2 node's scale (bins of 34 Hz instead of 34.90 Hz:
+        2.58 % low), so ``"deployed"`` reads through the ``deployed_pr2`` DSP preset at
+        35,738 Hz unless a ``model`` is given.
+        """
         thresholds = {"thesis": THESIS_THRESHOLD, "deployed": DEPLOYED_THRESHOLD}
         if name not in thresholds:
             raise ValueError(f"name must be one of {sorted(thresholds)}, got {name!r}")
+        if name == "deployed" and kwargs.get("model") is None:
+            kwargs["model"] = SimChainModel(SeashellConfig.preset("deployed_pr2"))
         return cls(threshold=thresholds[name], **kwargs)
 
     @property
