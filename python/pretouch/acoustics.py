@@ -38,6 +38,10 @@ _TERMINATIONS = {
     "finite_flange": _acoustics.Termination.FINITE_FLANGE,
 }
 
+_TERMINATION_NAMES = {v: k for k, v in _TERMINATIONS.items()}
+#: The C++ default-built geometry: the one home of Pipe's defaults.
+_DEFAULT = _acoustics.PipeGeometry()
+
 #: End correction / radius of each termination without an obstacle.
 END_CORRECTION_FACTORS = {
     "unflanged": _acoustics.UNFLANGED_END_CORRECTION,
@@ -78,12 +82,12 @@ class Pipe:
         A parameter is not finite and positive, or the termination is unknown.
     """
 
-    length: float = 5e-3
-    radius: float = 2.5e-3
-    wall_thickness: float = 1.5e-3
-    termination: str = "unflanged"
+    length: float = _DEFAULT.length
+    radius: float = _DEFAULT.radius
+    wall_thickness: float = _DEFAULT.wall_thickness
+    termination: str = _TERMINATION_NAMES[_DEFAULT.termination]
     flange_radius: float | None = None
-    speed_of_sound: float = SPEED_OF_SOUND_20C
+    speed_of_sound: float = _DEFAULT.speed_of_sound
 
     def __post_init__(self) -> None:
         if self.termination not in _TERMINATIONS:
@@ -92,6 +96,15 @@ class Pipe:
         if self.termination == "finite_flange" and self.flange_radius is None:
             raise ValueError("flange_radius must be given for termination='finite_flange'")
         self._geometry().validate()
+
+    @classmethod
+    def _from_geometry(cls, g: "_acoustics.PipeGeometry") -> "Pipe":
+        """The Pipe of a C++ PipeGeometry."""
+        term = _TERMINATION_NAMES[g.termination]
+        return cls(length=g.length, radius=g.radius, wall_thickness=g.wall_thickness,
+                   termination=term,
+                   flange_radius=g.flange_radius if term == "finite_flange" else None,
+                   speed_of_sound=g.speed_of_sound)
 
     def _geometry(self) -> _acoustics.PipeGeometry:
         g = _acoustics.PipeGeometry()
@@ -177,17 +190,15 @@ class Pipe:
                                                                        extra_attenuation))
 
     def check(self, distance: float = math.inf, obstacle_radius: float = math.inf,
-              strict: bool = False) -> dict:
+              strict: bool = False) -> "_acoustics.DesignCheck":
         """Plane-wave (ka < 1.8412) and lumped-element (kL < 1) checks at ``distance``.
 
-        Returns a dict with ``frequency``, ``ka``, ``kl``, ``plane_wave``,
-        ``lumped_element`` and ``warnings``. Each failed check is also issued as an
-        :class:`AcousticsWarning`, or raised as ValueError when ``strict``.
+        Returns the bound ``DesignCheck``: ``frequency`` [Hz], ``ka``, ``kl``,
+        ``plane_wave``, ``lumped_element`` and ``warnings``. Each failed check is also issued
+        as an :class:`AcousticsWarning`, or raised as ValueError when ``strict``.
         """
         c = _acoustics.check_design(self._geometry(), float(distance), obstacle_radius)
-        result = {"frequency": c.frequency, "ka": c.ka, "kl": c.kl,
-                  "plane_wave": c.plane_wave, "lumped_element": c.lumped_element,
-                  "warnings": list(c.warnings)}
+        result = c
         for message in c.warnings:
             if strict:
                 raise ValueError(f"pipe (length={self.length}, radius={self.radius}): {message}")

@@ -159,9 +159,10 @@ def test_bad_input_raises_value_error_naming_the_parameter():
 
 def test_pr2_rate_runs_through_the_dsp():
     s = SENSOR.replace(sample_rate=35738.0)
-    rec = simulate([QuietRoom(), BandLimitedNoise(psd=3e-11)], 4e-3, n=1024 * 20, sensor=s, seed=2)
+    rec = simulate([QuietRoom(), BandLimitedNoise(psd=3e-11)], 4e-3, n=1524 * 20, sensor=s, seed=2)
     r = rec.readings(SeashellConfig.preset("deployed_pr2"))
-    assert len(r) == 20 and np.all((r.frequency > 6000) & (r.frequency < 17869))
+    # Bins 176..351 of 34 Hz (the node's slice of 6-12 kHz), refined by under a bin.
+    assert len(r) == 20 and np.all((r.frequency >= 176 * 34 - 34) & (r.frequency < 352 * 34))
 
 
 def test_cnr_of_a_short_run_improves_with_stimulus():
@@ -183,3 +184,12 @@ def test_source_gain_is_checked_at_construction():
         sim.WavSource("/a/path/given/as/the/gain.wav")
     with pytest.raises(ValueError, match="gain must be finite and >= 0"):
         sim.WhiteNoise(gain=-1.0)
+
+
+@pytest.mark.regression
+def test_regression_fitted_recess_reads_10_7_khz_at_10_mm():
+    """A regression of the one fitted cavity constant: the 1.0 mm diaphragm recess (acoustic
+    length 6 mm) was chosen so that the sensor reads about 10.7 kHz at 10 mm (thesis
+    Fig. 3.11). Pinned to what it gives (docs/simulator.md: 10,691 Hz)."""
+    assert SensorModel().pipe.length == 6.0e-3
+    assert SensorModel().resonance_frequency(10e-3) == pytest.approx(10691.0, abs=1.0)

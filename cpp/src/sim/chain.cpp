@@ -7,13 +7,22 @@
 
 namespace pretouch::sim {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 double check_distance(double h) {
   if (std::isnan(h) || !(h > 0.0)) fail_argument("distance", "> 0 m (or +inf for no object)", h);
   return h;
 }
 }  // namespace
+
+world::Material rigid_material() {
+  world::Material m;
+  m.name = "rigid";
+  m.absorption = 0.0;
+  m.porosity = 0.0;
+  return m;
+}
+
+double reflection(const ChainConfig& c) { return std::sqrt(1.0 - c.material.absorption); }
 
 acoustics::PipeGeometry ChainConfig::default_pipe() {
   acoustics::PipeGeometry g;
@@ -30,9 +39,11 @@ void validate(const ChainConfig& c) {
   acoustics::validate(c.pipe);
   if (std::isnan(c.obstacle_radius) || !(c.obstacle_radius > 0.0))
     fail_argument("obstacle_radius", "> 0 m (or +inf)", c.obstacle_radius);
-  if (!(c.material.reflection > 0.0 && c.material.reflection <= 1.0))
-    fail_argument("reflection", "in (0, 1]", c.material.reflection);
-  require_non_negative("extra_attenuation", c.material.extra_attenuation);
+  c.material.validate("material");
+  if (!(c.material.absorption < 1.0))
+    fail_argument("absorption", "< 1 (a surface that reflects nothing closes no cavity)",
+                  c.material.absorption);
+  require_non_negative("extra_attenuation", c.extra_attenuation);
   require_positive("mic_sensitivity", c.mic_sensitivity);
   require_non_negative("mic_noise_density", c.mic_noise_density);
   require_finite("amp_gain_db", c.amp_gain_db);
@@ -56,7 +67,7 @@ double effective_length(const ChainConfig& c, double h) {
   const double dl = acoustics::radiation_end_correction(c.pipe);
   const double dl_obj = acoustics::obstacle_end_correction(h, c.pipe.radius, c.pipe.wall_thickness,
                                                            c.obstacle_radius);
-  return c.pipe.length + dl + c.material.reflection * dl_obj;
+  return c.pipe.length + dl + reflection(c) * dl_obj;
 }
 
 double material_attenuation(const ChainConfig& c, double h) {
@@ -65,29 +76,21 @@ double material_attenuation(const ChainConfig& c, double h) {
   const double dl_obj = acoustics::obstacle_end_correction(h, c.pipe.radius, c.pipe.wall_thickness,
                                                            c.obstacle_radius);
   const double eta = dl_obj / (dl + dl_obj);
-  return eta * -std::log(c.material.reflection) / (2.0 * effective_length(c, h)) +
-         c.material.extra_attenuation;
+  return eta * -std::log(reflection(c)) / (2.0 * effective_length(c, h)) + c.extra_attenuation;
 }
 
 namespace {
-// The acoustics model's H = 1 / cos(k L_eff), k = 2 pi f / c - j alpha, with the
-// material's effective length and added loss; the same expression as
-// acoustics::transfer_function (test_sim checks the two agree for a rigid object), but
-// with L_eff computed once per distance rather than once per frequency.
+// The acoustics model's H(f) (acoustics::cavity_transfer_function) with the material's
+// effective length and added loss, both computed once per distance rather than once per
+// frequency.
 struct CavityModel {
-  double l_eff, alpha_extra, c, radius;
+  double l_eff, alpha_extra;
   const acoustics::PipeGeometry* pipe;
   CavityModel(const ChainConfig& cfg, double h)
-      : l_eff(effective_length(cfg, h)), alpha_extra(material_attenuation(cfg, h)),
-        c(cfg.pipe.speed_of_sound), radius(cfg.pipe.radius), pipe(&cfg.pipe) {}
+      : l_eff(effective_length(cfg, h)), alpha_extra(material_attenuation(cfg, h)), pipe(&cfg.pipe) {}
   std::complex<double> operator()(double f) const {
-    const double k = 2.0 * kPi * f / c;
-    const double ka = k * radius;
-    const double alpha = acoustics::wall_attenuation(*pipe, f) + ka * ka / (4.0 * l_eff) + alpha_extra;
-    const double x = k * l_eff, y = alpha * l_eff;
-    const double re = std::cos(x) * std::cosh(y), im = std::sin(x) * std::sinh(y);
-    const double norm = re * re + im * im;
-    return {re / norm, -im / norm};
+    const auto [re, im] = acoustics::cavity_transfer_function(*pipe, f, l_eff, alpha_extra);
+    return {re, im};
   }
 };
 }  // namespace

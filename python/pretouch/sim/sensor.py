@@ -1,6 +1,7 @@
 """The simulated sensor: calibrated cavity, microphone, amplifier and ADC, and materials.
 
-Every default is a datasheet value or a calibration documented in docs/simulator.md.
+Every default is a datasheet value or a calibration documented in docs/simulator.md, written
+once in the C++ ``ChainConfig`` and read from the binding here.
 """
 
 from __future__ import annotations
@@ -11,59 +12,28 @@ from dataclasses import dataclass, field, replace
 from .. import _checks
 from .._core import sim as _sim
 from ..acoustics import Pipe
+from ..materials import PRESETS, Material
+from ..materials import material as _material
+
+#: The C++ default-built chain: the one home of every SensorModel default.
+_DEFAULT = _sim.ChainConfig()
 
 #: The thesis's cavity as it sits in the fingertip (docs/simulator.md, "Cavity"): the 5 mm
 #: brass pipe (a = 2.5 mm) plus a 1.0 mm recess of the microphone's diaphragm behind the
 #: capsule's front face, opening in the fingertip's face (a finite flange of radius
 #: 5 mm, whose 2.5 mm annulus is the wall w of eq. 3.6). It reads 10.7 kHz at 10 mm
-#: (the thesis: about 10.7 kHz, Fig. 3.11) and 10.9 kHz in free space.
-SENSOR_PIPE = Pipe(length=6.0e-3, radius=2.5e-3, wall_thickness=2.5e-3,
-                   termination="finite_flange", flange_radius=5.0e-3)
+#: (the thesis: about 10.7 kHz, Fig. 3.11) and 10.9 kHz in free space. Defined in C++
+#: (ChainConfig::default_pipe).
+SENSOR_PIPE = Pipe._from_geometry(_sim.ChainConfig.default_pipe())
 #: The bare pipe of thesis 3.3.1 (unflanged, L = 5 mm): 13.1 kHz in free space.
 BARE_PIPE = Pipe(length=5.0e-3, radius=2.5e-3)
 
 
-@dataclass(frozen=True)
-class Material:
-    """The object's surface as the cavity sees it.
-
-    Parameters
-    ----------
-    name : str
-    absorption : float
-        Normal-incidence energy absorption coefficient at about 10 kHz, in [0, 1).
-        The pressure reflection is ``sqrt(1 - absorption)``; it both shortens the
-        obstacle's end correction (sound leaks into the pores instead of being confined in
-        the gap) and adds loss to the resonance.
-    extra_attenuation : float
-        Further loss in the pipe [Np/m], >= 0.
-    """
-
-    name: str = "rigid"
-    absorption: float = 0.0
-    extra_attenuation: float = 0.0
-
-    @property
-    def reflection(self) -> float:
-        """Pressure reflection magnitude ``sqrt(1 - absorption)``."""
-        a = _checks.non_negative_float("absorption", self.absorption)
-        if a >= 1.0:
-            raise ValueError(f"absorption must be in [0, 1), got {a}")
-        return math.sqrt(1.0 - a)
-
-
-#: Typical high-frequency (4-8 kHz band) absorption coefficients from standard tables
-#: (e.g. Everest, Master Handbook of Acoustics, table of absorption coefficients;
-#: thin porous layers on a rigid backing), not measurements of the thesis's samples.
-MATERIALS = {
-    "glass": Material("glass", 0.02),
-    "metal foil": Material("metal foil", 0.02),
-    "plastic": Material("plastic", 0.03),
-    "wood": Material("wood", 0.08),
-    "paper": Material("paper", 0.15),
-    "cloth": Material("cloth", 0.45),
-    "foam": Material("foam", 0.85),
-}
+#: The surfaces of thesis Fig. 3.9, as presets of the project's one Material type
+#: (:mod:`pretouch.materials`: their absorption coefficients live there).
+MATERIALS = {name: _material(preset) for name, preset in (
+    ("glass", "glass"), ("metal foil", "foil"), ("plastic", "plastic"), ("wood", "wood"),
+    ("paper", "paper"), ("cloth", "cloth"), ("foam", "foam"))}
 
 
 @dataclass(frozen=True)
@@ -77,8 +47,12 @@ class SensorModel:
     obstacle_radius : float
         Radius d of the object facing the opening [m] (eq. 3.6); ``inf``: a large plane.
         Default 15 mm: a flat test object 3 cm across.
-    material : Material
-        The object's surface (rigid by default).
+    material : pretouch.materials.Material
+        The object's surface (rigid by default); the cavity reads its ``absorption``: the
+        pressure reflection is ``sqrt(1 - absorption)``, which both shortens the obstacle's
+        end correction and adds loss to the resonance.
+    extra_attenuation : float
+        Further loss in the pipe [Np/m], >= 0.
     sample_rate : float
         ADC rate per channel [Hz]: 44,100 (thesis) or 35,738 (PR2 path).
     mic_sensitivity : float
@@ -103,23 +77,24 @@ class SensorModel:
     """
 
     pipe: Pipe = field(default=SENSOR_PIPE)
-    obstacle_radius: float = 15.0e-3
-    material: Material = field(default_factory=Material)
-    sample_rate: float = 44100.0
-    mic_sensitivity: float = 0.01778
-    mic_noise_density: float = 1.0e-7
-    amp_gain_db: float = 40.0
-    amp_noise_density: float = 30.0e-9
-    agc_threshold: float = 0.5
-    agc_attack: float = 1.1e-3
-    agc_release: float = 0.55
-    agc_max_reduction_db: float = 20.0
-    output_bias: float = 1.25
-    output_swing: float = 1.0
-    adc_bits: int = 8
-    adc_reference: float = 5.0
-    block: int = 256
-    taps: int = 512
+    obstacle_radius: float = _DEFAULT.obstacle_radius
+    material: Material = field(default=_DEFAULT.material)
+    extra_attenuation: float = _DEFAULT.extra_attenuation
+    sample_rate: float = _DEFAULT.sample_rate
+    mic_sensitivity: float = _DEFAULT.mic_sensitivity
+    mic_noise_density: float = _DEFAULT.mic_noise_density
+    amp_gain_db: float = _DEFAULT.amp_gain_db
+    amp_noise_density: float = _DEFAULT.amp_noise_density
+    agc_threshold: float = _DEFAULT.agc_threshold
+    agc_attack: float = _DEFAULT.agc_attack
+    agc_release: float = _DEFAULT.agc_release
+    agc_max_reduction_db: float = _DEFAULT.agc_max_reduction_db
+    output_bias: float = _DEFAULT.output_bias
+    output_swing: float = _DEFAULT.output_swing
+    adc_bits: int = _DEFAULT.adc_bits
+    adc_reference: float = _DEFAULT.adc_reference
+    block: int = _DEFAULT.block
+    taps: int = _DEFAULT.taps
 
     def __post_init__(self) -> None:
         self._native()
@@ -129,11 +104,16 @@ class SensorModel:
         return replace(self, **changes)
 
     def with_material(self, material) -> "SensorModel":
-        """This sensor facing ``material`` (a :class:`Material` or a key of :data:`MATERIALS`)."""
+        """This sensor facing ``material``: a :class:`Material`, a key of :data:`MATERIALS` or
+        a preset of :mod:`pretouch.materials`."""
         if isinstance(material, str):
-            if material not in MATERIALS:
-                raise ValueError(f"material must be one of {sorted(MATERIALS)}, got {material!r}")
-            material = MATERIALS[material]
+            if material in MATERIALS:
+                material = MATERIALS[material]
+            elif material in PRESETS:
+                material = _material(material)
+            else:
+                raise ValueError(f"material must be one of {sorted(set(MATERIALS) | set(PRESETS))}, "
+                                 f"got {material!r}")
         return replace(self, material=material)
 
     def _native(self) -> "_sim.ChainConfig":
@@ -148,11 +128,8 @@ class SensorModel:
         if not (r > 0):
             raise ValueError(f"obstacle_radius must be > 0 m (or inf), got {self.obstacle_radius!r}")
         c.obstacle_radius = r
-        m = _sim.Material()
-        m.reflection = self.material.reflection
-        m.extra_attenuation = _checks.non_negative_float("extra_attenuation",
-                                                         self.material.extra_attenuation)
-        c.material = m
+        c.material = self.material
+        c.extra_attenuation = _checks.non_negative_float("extra_attenuation", self.extra_attenuation)
         for name in ("mic_sensitivity", "agc_threshold", "agc_attack", "agc_release",
                      "output_swing", "adc_reference"):
             setattr(c, name, _checks.positive_float(name, getattr(self, name)))
