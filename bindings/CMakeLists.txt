@@ -10,6 +10,7 @@ pybind11_add_module(_core MODULE
   perception.cpp
   sim.cpp
   world.cpp
+  grasping.cpp
 )
 target_link_libraries(_core PRIVATE pretouch::core)
 target_compile_definitions(_core PRIVATE PRETOUCH_VERSION="${PROJECT_VERSION}")

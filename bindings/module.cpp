@@ -15,6 +15,7 @@ void pybind_mapping(py::module_& m);
 void pybind_perception(py::module_& m);
 void pybind_sim(py::module_& m);
 void pybind_world(py::module_& m);
+void pybind_grasping(py::module_& m);
 
 namespace {
 
@@ -62,4 +63,6 @@ PYBIND11_MODULE(_core, m) {
   pybind_sim(sim);
   py::module_ world = m.def_submodule("world", "scenes, Embree ray casting, depth camera, gripper");
   pybind_world(world);
+  py::module_ grasping = m.def_submodule("grasping", "object box, cluster grasp planner, grasp stability");
+  pybind_grasping(grasping);
 }

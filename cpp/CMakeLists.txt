@@ -44,3 +44,9 @@ if(PRETOUCH_LIBMVEC AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   target_link_libraries(pretouch_core PRIVATE ${PRETOUCH_LIBMVEC})
   target_compile_definitions(pretouch_core PRIVATE PRETOUCH_HAVE_LIBMVEC=1)
 endif()
+# grasping: weighted-PCA object box, the cluster grasp planner, grasp stability (chapter 5)
+target_sources(pretouch_core PRIVATE
+  src/grasping/box.cpp
+  src/grasping/planner.cpp
+  src/grasping/stability.cpp)
+target_link_libraries(pretouch_core PRIVATE pcl_kdtree)

@@ -21,3 +21,5 @@ target_link_libraries(test_mapping PRIVATE pretouch_octomap)
 target_link_libraries(test_perception PRIVATE pcl_common pcl_io)
 pretouch_add_gtest(test_world cpp/test_world_mesh.cpp cpp/test_world_camera.cpp
                    cpp/test_world_gripper.cpp cpp/test_world_sensors.cpp)
+pretouch_add_gtest(test_grasping cpp/test_grasping_box.cpp cpp/test_grasping_planner.cpp
+                   cpp/test_grasping_stability.cpp)

@@ -25,8 +25,8 @@ Imported on use (they pull in matplotlib or run programs):
 """
 
 from ._core import __version__
-from . import acoustics, data, dsp, errors, io, mapping, perception, sim, world
+from . import acoustics, data, dsp, errors, grasping, io, mapping, perception, sim, world
 from .errors import PretouchError
 
-__all__ = ["__version__", "PretouchError", "acoustics", "data", "dsp", "errors", "io", "mapping",
+__all__ = ["__version__", "PretouchError", "acoustics", "data", "dsp", "errors", "grasping", "io", "mapping",
            "perception", "sim", "world"]

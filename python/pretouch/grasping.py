@@ -1,0 +1,212 @@
+"""Grasp planning of thesis chapter 5: the planner's object box (PCA or weighted PCA), the
+cluster grasp planner of Hsiao et al. (2010) and grasp stability (eq. 5.3).
+
+All in the compiled core; this module adds keyword construction of the parameter
+structs (their defaults live in C++, docs/reference.md section 4) and the reach check of
+probe poses against :mod:`pretouch.world`'s arm model.
+
+Frames: clouds are (N, 3) arrays [m] in a frame with z up (the table normal); poses are
+(4, 4) arrays, wrist -> cloud frame, with wrist x = approach and y = closing (the left
+finger at +y), as in :mod:`pretouch.world.gripper`.
+
+Example
+-------
+>>> import numpy as np
+>>> from pretouch import grasping
+>>> rng = np.random.default_rng(0)
+>>> cloud = rng.uniform([-0.02, -0.02, 0.75], [0.02, 0.02, 0.9], (2000, 3))
+>>> plan = grasping.plan_grasps(cloud)                 # the original planner
+>>> plan.grasps[0].family
+'side'
+>>> s = grasping.grasp_stability(cloud, np.full(len(cloud), 0.9), plan.grasps[0].wrist)
+>>> bool(s.stable)
+True
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ._core import grasping as _g
+from .errors import InputError
+
+BoxParams = _g.BoxParams
+PlannerParams = _g.PlannerParams
+StabilityParams = _g.StabilityParams
+ObjectBox = _g.ObjectBox
+XYMoments = _g.XYMoments
+PlanResult = _g.PlanResult
+GraspCandidate = _g.GraspCandidate
+GraspFeatures = _g.GraspFeatures
+ContactStability = _g.ContactStability
+StabilityResult = _g.StabilityResult
+FingerContact = _g.FingerContact
+
+#: Names of the nine quality features, in the order of ``GraspFeatures.as_list()``.
+FEATURE_NAMES = ("point_count", "palm_dist", "side_dist", "overhead", "fits_in_hand", "not_edge",
+                 "orthogonality", "centred_dist", "collision_points")
+
+#: The deployed code's stability values (docs/reference.md section 3); the struct's
+#: defaults are the thesis text's (k = 40, s_t = 0.7).
+DEPLOYED_STABILITY = {"k": 10, "threshold": 0.9}
+
+
+def _build(cls, base, overrides: dict[str, Any], what: str):
+    params = cls() if base is None else base
+    if base is not None and overrides:
+        # Copy so the caller's struct is left as it was.
+        copy = cls()
+        for name in dir(base):
+            if not name.startswith("_") and not callable(getattr(base, name)):
+                setattr(copy, name, getattr(base, name))
+        params = copy
+    for name, value in overrides.items():
+        if name.startswith("_") or not hasattr(params, name) or callable(getattr(params, name)):
+            raise InputError(f"{name} is not a {what} parameter")
+        try:
+            setattr(params, name, value)
+        except TypeError as e:
+            raise InputError(f"{name} has the wrong type: {e}") from None
+    params.validate()
+    return params
+
+
+def box_params(**overrides: Any) -> BoxParams:
+    """:class:`BoxParams` with ``overrides`` (check_fraction, empty_space_width [m], ...)."""
+    return _build(BoxParams, None, overrides, "box")
+
+
+def planner_params(base: PlannerParams | None = None, **overrides: Any) -> PlannerParams:
+    """:class:`PlannerParams` (the facts' values by default) with ``overrides``.
+
+    Raises
+    ------
+    InputError
+        For an unknown name or a value out of range (the message names it).
+    """
+    return _build(PlannerParams, base, overrides, "planner")
+
+
+def stability_params(base: StabilityParams | None = None, **overrides: Any) -> StabilityParams:
+    """:class:`StabilityParams` (thesis text: k = 40, s_t = 0.7) with ``overrides``;
+    ``stability_params(**DEPLOYED_STABILITY)`` gives the deployed code's."""
+    return _build(StabilityParams, base, overrides, "stability")
+
+
+def weighted_xy_moments(points, weights=None) -> XYMoments:
+    """Weighted x-y mean [m] and covariance [m^2] (normalised by the weight sum).
+
+    Parameters
+    ----------
+    points : array_like, shape (N, 3)
+    weights : array_like, shape (N,), optional
+        >= 0 with a positive sum; unit weights when omitted.
+    """
+    return _g.weighted_xy_moments(points, weights)
+
+
+def find_object_box(points, weights=None, params: BoxParams | None = None, **overrides: Any) -> ObjectBox:
+    """The planner's object frame and bounding box.
+
+    Parameters
+    ----------
+    points : array_like, shape (N, 3)
+        The cluster [m], z up.
+    weights : array_like, shape (N,), optional
+        Occupancy probabilities for the weighted PCA; the plain PCA when omitted.
+    params : BoxParams, optional
+        The outlier trim; ``overrides`` set its fields by name.
+
+    Returns
+    -------
+    ObjectBox
+        ``object_to_cloud`` (4, 4), ``min``/``max``/``dims`` [m] in the object frame,
+        ``yaw`` [rad], ``table_height`` [m], the kept ``points`` (M, 3, object frame).
+    """
+    if params is None or overrides:
+        params = _build(BoxParams, params, overrides, "box")
+    return _g.find_object_box(points, weights, params)
+
+
+def plan_grasps(points, weights=None, params: PlannerParams | None = None, **overrides: Any) -> PlanResult:
+    """Grasp candidates for a cluster, best first.
+
+    Parameters
+    ----------
+    points : array_like, shape (N, 3)
+        The cluster [m], z up.
+    weights : array_like, shape (N,), optional
+        Occupancy probabilities of a probabilistic cloud (the thesis's planner: weighted
+        PCA box). Omitted: the original planner.
+    params : PlannerParams, optional
+        ``overrides`` set its fields by name (e.g. ``seed=3``, ``backoff_depth_steps=5``).
+
+    Returns
+    -------
+    PlanResult
+        ``grasps``: :class:`GraspCandidate` with ``wrist`` and ``pregrasp`` (4, 4),
+        ``opening`` [m], ``features``, ``quality``, ``probability``, ``family``.
+
+    Raises
+    ------
+    ValueError
+        For an empty or malformed cloud or bad parameters. A cloud with no graspable
+        pose gives an empty ``grasps``.
+    """
+    if params is None or overrides:
+        params = _build(PlannerParams, params, overrides, "planner")
+    return _g.plan_grasps(points, weights, params)
+
+
+def grasp_stability(points, probabilities, wrist, params: StabilityParams | None = None,
+                    **overrides: Any) -> StabilityResult:
+    """s_l and s_r of one grasp (eq. 5.3) and the probe of each side.
+
+    For many grasps on one cloud, build a :class:`ContactStability` once and call its
+    ``evaluate(wrist)``.
+
+    Parameters
+    ----------
+    points : array_like, shape (N, 3)
+        The probabilistic cloud [m].
+    probabilities : array_like, shape (N,)
+        Occupancy probability of each point, in [0, 1].
+    wrist : array_like, shape (4, 4)
+        The grasp's wrist pose.
+    """
+    if params is None or overrides:
+        params = _build(StabilityParams, params, overrides, "stability")
+    return ContactStability(points, probabilities, params).evaluate(wrist)
+
+
+def reach_check(wrist, **reach: Any) -> str:
+    """``""`` when ``wrist`` (4, 4) is within :mod:`pretouch.world`'s arm reach, else why
+    not. ``reach``: shoulder (3,) [m], min_reach, max_reach, min_height, max_height [m],
+    max_back_angle [rad]; defaults from the C++ ``world::Reachability``."""
+    return _g.reach_check(wrist, **reach)
+
+
+def probe_reachable(contact: FingerContact, **reach: Any) -> tuple[bool, str]:
+    """Whether the probe of ``contact`` can start: its ``probe_wrist`` within reach.
+
+    Returns
+    -------
+    (bool, str)
+        Reachable, and the reason when not.
+    """
+    why = reach_check(contact.probe_wrist, **reach)
+    return why == "", why
+
+
+def features_array(plan: PlanResult) -> np.ndarray:
+    """(len(plan.grasps), 9) array of the features, columns :data:`FEATURE_NAMES`."""
+    return np.array([g.features.as_list() for g in plan.grasps], dtype=float).reshape(-1, len(FEATURE_NAMES))
+
+
+__all__ = ["BoxParams", "PlannerParams", "StabilityParams", "ObjectBox", "XYMoments", "PlanResult",
+           "GraspCandidate", "GraspFeatures", "ContactStability", "StabilityResult", "FingerContact",
+           "FEATURE_NAMES", "DEPLOYED_STABILITY", "box_params", "planner_params", "stability_params",
+           "weighted_xy_moments", "find_object_box", "plan_grasps", "grasp_stability", "reach_check",
+           "probe_reachable", "features_array"]

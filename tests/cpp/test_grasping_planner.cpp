@@ -1,0 +1,128 @@
+// The cluster planner on boxes with known best grasps, its order and features, bad input
+// and determinism.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "grasping_clouds.hpp"
+#include "pretouch/common/errors.hpp"
+#include "pretouch/grasping/planner.hpp"
+
+using namespace pretouch::grasping;
+using pretouch::grasping::testing::box_cloud;
+
+namespace {
+
+// |cos| of the angle between the grasp's closing axis and the box's minor (y) axis.
+double closing_alignment(const GraspCandidate& g, const ObjectBox& b) {
+  return std::abs(g.wrist.linear().col(1).dot(b.object_to_cloud.linear().col(1)));
+}
+
+}  // namespace
+
+TEST(GraspingPlanner, LogisticProbability) {
+  EXPECT_DOUBLE_EQ(quality_to_probability(50.0), 0.5);
+  EXPECT_NEAR(quality_to_probability(200.0), 1.0 / (1.0 + std::exp(-3.6)), 1e-15);
+  EXPECT_EQ(quality_to_probability(50.0 - 51.0 * 150.0 / 3.6), 0.0);  // below the -50 guard
+}
+
+TEST(GraspingPlanner, TallNarrowBoxSideGraspAcrossTheMinorAxis) {
+  const double yaw = 0.4;
+  const Eigen::Matrix3Xd p = box_cloud(0.10, 0.05, 0.20, yaw, {0.6, 0.0, 0.75});
+  const PlanResult r = plan_grasps(p);
+  ASSERT_FALSE(r.grasps.empty());
+  const GraspCandidate& best = r.grasps.front();
+  EXPECT_EQ(best.family, Family::Side);
+  EXPECT_GT(closing_alignment(best, r.box), 1.0 - 1e-9);
+  EXPECT_NEAR(best.wrist.linear().col(0).z(), 0.0, 1e-12);  // horizontal approach
+  EXPECT_EQ(r.fits_in_hand, Eigen::Vector3d(0.0, 1.0, 0.0));
+  // Ranked by probability within the groups, group 0 (across y, the short side) first.
+  for (std::size_t i = 1; i < r.grasps.size(); ++i) {
+    EXPECT_LE(r.grasps[i - 1].group == 2 ? 0 : r.grasps[i - 1].group, r.grasps[i].group == 2 ? 2 : r.grasps[i].group);
+    if (r.grasps[i - 1].group == r.grasps[i].group) EXPECT_GE(r.grasps[i - 1].probability, r.grasps[i].probability);
+  }
+  // Every candidate is collision-free and holds enough points.
+  for (const GraspCandidate& g : r.grasps) {
+    EXPECT_EQ(g.features.collision_points, 0.0);
+    EXPECT_GT(g.features.point_count, 15.0);
+    EXPECT_DOUBLE_EQ(g.opening, 0.1);
+    EXPECT_TRUE(g.pregrasp.translation().isApprox(g.wrist * Eigen::Vector3d(-0.10, 0, 0), 1e-12));
+  }
+}
+
+TEST(GraspingPlanner, FlatBoxOverheadGrasp) {
+  const Eigen::Matrix3Xd p = box_cloud(0.14, 0.06, 0.03, -0.7, {0.55, 0.1, 0.75});
+  const PlanResult r = plan_grasps(p);
+  ASSERT_FALSE(r.grasps.empty());
+  const GraspCandidate& best = r.grasps.front();
+  EXPECT_EQ(best.family, Family::CentredOverhead);
+  EXPECT_NEAR(best.wrist.linear().col(0).z(), -1.0, 1e-12);  // straight down
+  EXPECT_GT(closing_alignment(best, r.box), 1.0 - 1e-9);
+  for (const GraspCandidate& g : r.grasps) EXPECT_NE(g.family, Family::Side);  // too low for side grasps
+  // Centred on the box: the fingertip centre over the box centre.
+  const Eigen::Vector3d tip = best.wrist * Eigen::Vector3d(0.185, 0, 0);
+  const Eigen::Vector3d centre = r.box.object_to_cloud * Eigen::Vector3d(0, 0, 0.015);
+  EXPECT_LT((tip - centre).head<2>().norm(), 1e-9);
+}
+
+TEST(GraspingPlanner, FeaturesReproduceTheQuality) {
+  const PlannerParams params;
+  const PlanResult r = plan_grasps(box_cloud(0.10, 0.05, 0.20, 0.0, {0.6, 0.0, 0.75}), Eigen::VectorXd(), params);
+  const double cw = params.point_count_scale / r.points_per_sq_cm;
+  for (const GraspCandidate& g : r.grasps) {
+    const GraspFeatures& f = g.features;
+    const double q = cw * f.point_count - 1000 * f.palm_dist - 1000 * f.side_dist + 10 * f.overhead +
+                     50 * f.fits_in_hand + 50 * f.not_edge + 50 * f.orthogonality - 1000 * f.centred_dist -
+                     1000 * f.collision_points;
+    EXPECT_NEAR(g.quality, q, 1e-9);
+    EXPECT_NEAR(g.probability, quality_to_probability(q), 1e-15);
+    EXPECT_GE(f.orthogonality, 0.0);
+    EXPECT_LE(f.orthogonality, 1.0);
+  }
+  // Points per cm^2 of half the box surface.
+  const double surface = 10 * 5 + 10 * 20 + 5 * 20;
+  EXPECT_NEAR(r.points_per_sq_cm, r.box.points.cols() / surface, 1e-9);
+}
+
+TEST(GraspingPlanner, DeterministicAndSeeded) {
+  const Eigen::Matrix3Xd p = box_cloud(0.07, 0.05, 0.12, 0.3, {0.6, 0.0, 0.75});
+  PlannerParams a;
+  const PlanResult r1 = plan_grasps(p, Eigen::VectorXd(), a), r2 = plan_grasps(p, Eigen::VectorXd(), a);
+  ASSERT_EQ(r1.grasps.size(), r2.grasps.size());
+  for (std::size_t i = 0; i < r1.grasps.size(); ++i) {
+    EXPECT_EQ(r1.grasps[i].wrist.matrix(), r2.grasps[i].wrist.matrix());
+    EXPECT_EQ(r1.grasps[i].quality, r2.grasps[i].quality);
+  }
+  int high = 0;
+  for (const GraspCandidate& g : r1.grasps) high += g.family == Family::HighPoint;
+  EXPECT_GT(high, 0);
+  EXPECT_LE(high, a.max_high_point_grasps);
+}
+
+TEST(GraspingPlanner, ProbabilisticCloudWeightsTheCounts) {
+  const Eigen::Matrix3Xd p = box_cloud(0.10, 0.05, 0.20, 0.0, {0.6, 0.0, 0.75});
+  const Eigen::VectorXd w = Eigen::VectorXd::Constant(p.cols(), 0.5);
+  PlannerParams params;
+  const PlanResult plain = plan_grasps(p, Eigen::VectorXd(), params);
+  const PlanResult weighted = plan_grasps(p, w, params);  // counts unweighted: the same plan
+  ASSERT_EQ(plain.grasps.size(), weighted.grasps.size());
+  for (std::size_t i = 0; i < plain.grasps.size(); ++i)
+    EXPECT_TRUE(plain.grasps[i].wrist.isApprox(weighted.grasps[i].wrist, 1e-12));
+  params.weight_point_counts = true;
+  const PlanResult counted = plan_grasps(p, w, params);
+  ASSERT_FALSE(counted.grasps.empty());
+  EXPECT_NEAR(counted.points_per_sq_cm, 0.5 * plain.points_per_sq_cm, 1e-12);
+  for (const GraspCandidate& g : counted.grasps) EXPECT_GT(g.features.point_count, 15.0);
+  EXPECT_LT(counted.grasps.size(), plain.grasps.size());  // half the count: fewer poses pass
+}
+
+TEST(GraspingPlanner, BadInputAndNoCandidates) {
+  EXPECT_THROW(plan_grasps(Eigen::Matrix3Xd(3, 0)), pretouch::InputError);
+  PlannerParams bad;
+  bad.palm_step = 0.0;
+  EXPECT_THROW(plan_grasps(box_cloud(0.1, 0.05, 0.1, 0, {0, 0, 0}), Eigen::VectorXd(), bad), pretouch::InputError);
+  // A box wider than the hand on both axes and too low for side grasps: no candidate.
+  EXPECT_TRUE(plan_grasps(box_cloud(0.30, 0.20, 0.03, 0.0, {0.6, 0.0, 0.75})).grasps.empty());
+  // A single point: a box of zero size, no candidate, no crash.
+  EXPECT_TRUE(plan_grasps(Eigen::Matrix3Xd::Zero(3, 1)).grasps.empty());
+}
