@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <random>
 
-#include "grasping_clouds.hpp"
+#include "test_grasping_clouds.hpp"
 #include "pretouch/common/errors.hpp"
 #include "pretouch/grasping/box.hpp"
 

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "grasping_clouds.hpp"
+#include "test_grasping_clouds.hpp"
 #include "pretouch/common/errors.hpp"
 #include "pretouch/grasping/planner.hpp"
 
