@@ -45,6 +45,8 @@ class NumpyPlanner:
                       np.array([[0.138, inner, -0.0115], [0.185, outer, 0.0115]]),
                       np.array([[0.138, -outer, -0.0115], [0.185, -inner, 0.0115]])]
         self.space = np.array([p.space_min, p.space_max])
+        self.corners = np.array([[b[i, 0], b[j, 1], b[k, 2]] for b in self.boxes
+                                 for i in (0, 1) for j in (0, 1) for k in (0, 1)])
 
     def box(self, pts):
         zmin = pts[:, 2].min()
@@ -73,6 +75,8 @@ class NumpyPlanner:
         return local - shift, lo - shift, hi - shift
 
     def check(self, pts, r, t):
+        if (self.corners @ r.T + t)[:, 2].min() < -self.p.table_tolerance:
+            return -1, 0  # through the table
         q = (pts - t) @ r
         coll = sum(int(np.all((q > b[0]) & (q < b[1]), axis=1).sum()) for b in self.boxes)
         space = int(np.all((q > self.space[0]) & (q < self.space[1]), axis=1).sum())
@@ -82,7 +86,7 @@ class NumpyPlanner:
         good, moved, t = [], 0.0, t.copy()
         while True:
             space, coll = self.check(pts, r, t)
-            if coll > 0:
+            if space < 0 or coll > 0:
                 break
             if space > self.p.min_good_grasp_points:
                 good.append(t.copy())

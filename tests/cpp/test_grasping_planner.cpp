@@ -2,6 +2,7 @@
 // and determinism.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "test_grasping_clouds.hpp"
@@ -51,18 +52,25 @@ TEST(GraspingPlanner, TallNarrowBoxSideGraspAcrossTheMinorAxis) {
 }
 
 TEST(GraspingPlanner, FlatBoxOverheadGrasp) {
+  // 3 cm tall: too low for side grasps, and a palm-at-the-top grasp would put the fingers
+  // through the table, so the best is the fingertip-started overhead grasp at the centre.
   const Eigen::Matrix3Xd p = box_cloud(0.14, 0.06, 0.03, -0.7, {0.55, 0.1, 0.75});
   const PlanResult r = plan_grasps(p);
   ASSERT_FALSE(r.grasps.empty());
   const GraspCandidate& best = r.grasps.front();
-  EXPECT_EQ(best.family, Family::CentredOverhead);
+  EXPECT_EQ(best.family, Family::SweptOverhead);
   EXPECT_NEAR(best.wrist.linear().col(0).z(), -1.0, 1e-12);  // straight down
   EXPECT_GT(closing_alignment(best, r.box), 1.0 - 1e-9);
+  EXPECT_EQ(best.features.side_dist, 0.0);
   for (const GraspCandidate& g : r.grasps) EXPECT_NE(g.family, Family::Side);  // too low for side grasps
   // Centred on the box: the fingertip centre over the box centre.
   const Eigen::Vector3d tip = best.wrist * Eigen::Vector3d(0.185, 0, 0);
   const Eigen::Vector3d centre = r.box.object_to_cloud * Eigen::Vector3d(0, 0, 0.015);
   EXPECT_LT((tip - centre).head<2>().norm(), 1e-9);
+  // Without the table test the original's centred overhead grasp ranks first.
+  PlannerParams original;
+  original.check_table_collisions = false;
+  EXPECT_EQ(plan_grasps(p, Eigen::VectorXd(), original).grasps.front().family, Family::CentredOverhead);
 }
 
 TEST(GraspingPlanner, FeaturesReproduceTheQuality) {
@@ -125,4 +133,55 @@ TEST(GraspingPlanner, BadInputAndNoCandidates) {
   EXPECT_TRUE(plan_grasps(box_cloud(0.30, 0.20, 0.03, 0.0, {0.6, 0.0, 0.75})).grasps.empty());
   // A single point: a box of zero size, no candidate, no crash.
   EXPECT_TRUE(plan_grasps(Eigen::Matrix3Xd::Zero(3, 1)).grasps.empty());
+}
+
+TEST(GraspingPlanner, TableCollisionsStopTheDepthSearch) {
+  // A brick 3 cm tall: overhead grasps pushed in until the fingers would enter the table.
+  const Eigen::Matrix3Xd p = box_cloud(0.07, 0.035, 0.03, 0.2, {0.6, 0.0, 0.75});
+  PlannerParams params;
+  const pretouch::world::GripperParams& g = params.gripper;
+  auto lowest_corner = [&](const GraspCandidate& c) {
+    double z = 1e9;
+    for (double x : {g.palm_x_min, g.finger_x_max})
+      for (double y : {-g.palm_half_y, g.palm_half_y})
+        for (double zz : {-g.palm_half_z, g.palm_half_z}) z = std::min(z, (c.wrist * Eigen::Vector3d(x, y, zz)).z());
+    return z - 0.75;
+  };
+  const PlanResult on = plan_grasps(p, Eigen::VectorXd(), params);
+  ASSERT_FALSE(on.grasps.empty());
+  for (const GraspCandidate& c : on.grasps) EXPECT_GE(lowest_corner(c), -0.005 - 0.026 - 1e-9);
+  for (const GraspCandidate& c : on.grasps)  // the fingertips (the lowest part overhead) stay above
+    if (c.wrist.linear().col(0).z() < -0.99) EXPECT_GE((c.wrist * Eigen::Vector3d(0.185, 0, 0)).z() - 0.75, -0.005 - 1e-9);
+  params.check_table_collisions = false;
+  const PlanResult off = plan_grasps(p, Eigen::VectorXd(), params);
+  double deepest = 1e9;
+  for (const GraspCandidate& c : off.grasps)
+    if (c.wrist.linear().col(0).z() < -0.99) deepest = std::min(deepest, (c.wrist * Eigen::Vector3d(0.185, 0, 0)).z() - 0.75);
+  EXPECT_LT(deepest, -0.005);  // the original, without the test, goes through the table
+}
+
+TEST(GraspingPlanner, CollisionMarginKeepsPointsOutOfTheGrownHand) {
+  const Eigen::Matrix3Xd p = box_cloud(0.10, 0.05, 0.20, 0.3, {0.6, 0.0, 0.75});
+  PlannerParams params;
+  params.collision_margin = 0.005;
+  const pretouch::world::GripperParams& g = params.gripper;
+  const double m = params.collision_margin, inner = params.model_opening / 2, outer = inner + g.finger_thickness;
+  const PlanResult r = plan_grasps(p, Eigen::VectorXd(), params);
+  ASSERT_FALSE(r.grasps.empty());
+  for (const GraspCandidate& c : r.grasps) {
+    const Eigen::Matrix3Xd q = c.wrist.inverse() * p;
+    for (Eigen::Index i = 0; i < q.cols(); ++i) {
+      const Eigen::Vector3d v = q.col(i);
+      const bool palm = v.x() > g.palm_x_min - m && v.x() < g.palm_x_max + m && std::abs(v.y()) < g.palm_half_y + m &&
+                        std::abs(v.z()) < g.palm_half_z + m;
+      const bool finger = v.x() > g.finger_x_min - m && v.x() < g.finger_x_max + m && std::abs(v.y()) > inner - m &&
+                          std::abs(v.y()) < outer + m && std::abs(v.z()) < g.finger_half_z + m;
+      ASSERT_FALSE(palm || finger) << "point " << i << " in the grown hand of a " << to_string(c.family) << " grasp";
+    }
+  }
+  // The best side grasp stops a margin earlier: its palm is at least 5 mm farther out.
+  const PlanResult plain = plan_grasps(p);
+  EXPECT_EQ(plain.grasps.front().family, Family::Side);
+  EXPECT_EQ(r.grasps.front().family, Family::Side);
+  EXPECT_GE(r.grasps.front().features.palm_dist, plain.grasps.front().features.palm_dist + 0.005 - 1e-9);
 }

@@ -139,8 +139,10 @@ def test_tall_narrow_box_side_grasp_across_the_minor_axis():
 def test_flat_box_overhead_grasp():
     plan = grasping.plan_grasps(box_cloud(0.14, 0.06, 0.03, yaw=1.0))
     best = plan.grasps[0]
-    assert best.family == "centred_overhead"
+    assert best.family == "swept_overhead" and best.features.side_dist == 0  # centred, fingertips first
     np.testing.assert_allclose(best.wrist[:3, 0], [0, 0, -1], atol=1e-12)
+    assert grasping.plan_grasps(box_cloud(0.14, 0.06, 0.03, yaw=1.0),
+                                check_table_collisions=False).grasps[0].family == "centred_overhead"
     assert {g.family for g in plan.grasps} <= {"centred_overhead", "swept_overhead", "high_point"}
 
 

@@ -36,6 +36,8 @@ void PlannerParams::validate() const {
   require_non_negative("neighbor_distance", neighbor_distance);
   if (max_high_point_grasps < 0) fail_argument("max_high_point_grasps", ">= 0", max_high_point_grasps);
   require_non_negative("high_point_band", high_point_band);
+  require_non_negative("table_tolerance", table_tolerance);
+  require_non_negative("collision_margin", collision_margin);
   if (overhead_grasps_only && side_grasps_only)
     throw InputError("overhead_grasps_only and side_grasps_only must not both be set");
   if (!space_min.allFinite() || !space_max.allFinite() || !(space_min.array() < space_max.array()).all())
@@ -99,14 +101,29 @@ class Search {
     gripper_[1] = {{g.finger_x_min, inner, -g.finger_half_z}, {g.finger_x_max, outer, g.finger_half_z}};
     gripper_[2] = {{g.finger_x_min, -outer, -g.finger_half_z}, {g.finger_x_max, -inner, g.finger_half_z}};
     space_ = {p.space_min, p.space_max};
+    const Eigen::Vector3d margin = Eigen::Vector3d::Constant(p.collision_margin);
+    for (int i = 0; i < 3; ++i) grown_[i] = {gripper_[i].lo - margin, gripper_[i].hi + margin};
     max_depth_ = 0.5 * box.dims.maxCoeff() + p.depth_margin;
   }
 
   int poses_checked() const { return poses_; }
 
-  /// (points in the space box, points in the palm or finger boxes) at `pose`.
+  /// Whether a corner of the palm or finger boxes at `pose` lies below the table.
+  bool below_table(const Pose& pose) const {
+    for (const AlignedBox& b : gripper_)
+      for (int c = 0; c < 8; ++c) {
+        const Eigen::Vector3d corner((c & 1) ? b.hi.x() : b.lo.x(), (c & 2) ? b.hi.y() : b.lo.y(),
+                                     (c & 4) ? b.hi.z() : b.lo.z());
+        if ((pose * corner).z() < -p_.table_tolerance) return true;
+      }
+    return false;
+  }
+
+  /// (points in the space box, points in the palm or finger boxes) at `pose`; the space
+  /// count is -1 when the hand goes through the table (the original's convention).
   std::pair<double, int> check(const Pose& pose) {
     ++poses_;
+    if (p_.check_table_collisions && below_table(pose)) return {-1.0, 0};
     const Eigen::Matrix3d rt = pose.linear().transpose();
     const Eigen::Vector3d t = pose.translation();
     double space = 0.0;
@@ -114,7 +131,7 @@ class Search {
     const Eigen::Matrix3Xd& pts = box_.points;
     for (Eigen::Index i = 0; i < pts.cols(); ++i) {
       const Eigen::Vector3d q = rt * (pts.col(i) - t);
-      if (gripper_[0].contains(q) || gripper_[1].contains(q) || gripper_[2].contains(q)) ++collisions;
+      if (grown_[0].contains(q) || grown_[1].contains(q) || grown_[2].contains(q)) ++collisions;
       if (space_.contains(q)) space += weighted_ ? box_.weights[i] : 1.0;
     }
     return {space, collisions};
@@ -128,7 +145,7 @@ class Search {
     const Eigen::Vector3d step = start.linear().col(0) * p_.palm_step;
     while (true) {
       const auto [count, collisions] = check(pose);
-      if (collisions > 0) break;
+      if (count < 0 || collisions > 0) break;
       if (count > p_.min_good_grasp_points) good.push_back({pose, count, moved, dist});
       pose.translation() += step;
       moved += p_.palm_step;
@@ -179,7 +196,8 @@ class Search {
   const PlannerParams& p_;
   const ObjectBox& box_;
   bool weighted_;
-  AlignedBox gripper_[3];
+  AlignedBox gripper_[3];  // the hand, for the table test
+  AlignedBox grown_[3];    // the hand grown by collision_margin, for the point test
   AlignedBox space_;
   double max_depth_ = 0.0;
   int poses_ = 0;
@@ -264,8 +282,10 @@ PlanResult plan_grasps(const Eigen::Matrix3Xd& points, const Eigen::VectorXd& we
 
   bool y_center_found = false, x_center_found = false;
   if (!p.side_grasps_only) {
-    const double z = box.max.z() + p.wrist_to_palm;
-    const double palm_base = box.max.z() - 0.5 * dims.z();
+    // Every start pose is backed off by the collision margin, so that a grown hand
+    // starts clear of the box (none with the original's margin 0).
+    const double z = box.max.z() + p.wrist_to_palm + p.collision_margin;
+    const double palm_base = z - p.wrist_to_palm - 0.5 * dims.z();
     if (fits[1] > 0) {
       const auto list = search.along_direction(top_y(z), 0, 0.0, false);
       add_list(list, 0, Family::CentredOverhead, palm_base, 1.0, fits[1]);
@@ -280,7 +300,8 @@ PlanResult plan_grasps(const Eigen::Matrix3Xd& points, const Eigen::VectorXd& we
 
   if (!p.overhead_grasps_only && dims.z() > p.height_good_for_side_grasps) {
     const double sz = std::max(box.max.z() / 2.0, p.side_grasp_start_height);
-    const double sx = box.max.x() + p.wrist_to_palm, sy = box.max.y() + p.wrist_to_palm;
+    const double sx = box.max.x() + p.wrist_to_palm + p.collision_margin;
+    const double sy = box.max.y() + p.wrist_to_palm + p.collision_margin;
     if (fits[1] > 0) {  // from +x and -x, closing across y
       for (const Pose& start : {pose_from({-1, 0, 0}, {0, -1, 0}, {0, 0, 1}, {sx, 0, sz}),
                                 pose_from({1, 0, 0}, {0, -1, 0}, {0, 0, -1}, {-sx, 0, sz})})
@@ -294,8 +315,8 @@ PlanResult plan_grasps(const Eigen::Matrix3Xd& points, const Eigen::VectorXd& we
   }
 
   if (!p.side_grasps_only) {
-    const double z = box.max.z() + p.wrist_to_fingertip_center;
-    const double palm_base = box.max.z() - 0.5 * dims.z();
+    const double z = box.max.z() + p.wrist_to_fingertip_center + p.collision_margin;
+    const double palm_base = z - p.wrist_to_fingertip_center - 0.5 * dims.z();
     add_list(search.along_direction(top_y(z), 0, -1.0, y_center_found), 2, Family::SweptOverhead, palm_base, 1.0,
              dims[1] < p.gripper_opening ? 1.0 : 0.0);
     add_list(search.along_direction(top_x(z), 1, -1.0, x_center_found), 2, Family::SweptOverhead, palm_base, 1.0,
@@ -321,7 +342,7 @@ PlanResult plan_grasps(const Eigen::Matrix3Xd& points, const Eigen::VectorXd& we
         const double mag = std::hypot(pt.x(), pt.y());
         if (!(mag > 1e-9)) continue;  // on the box axis: no direction toward it
         const Eigen::Vector3d y(pt.x() / mag, pt.y() / mag, 0.0);
-        const Pose start = pose_from(down, y, down.cross(y), {pt.x(), pt.y(), dims.z() + p.wrist_to_fingertip_center});
+        const Pose start = pose_from(down, y, down.cross(y), {pt.x(), pt.y(), dims.z() + p.wrist_to_fingertip_center + p.collision_margin});
         const auto list = search.along_palm(start, 0.0);
         found.insert(found.end(), list.begin(), list.end());
         if (static_cast<int>(found.size()) > max_find) break;

@@ -66,6 +66,17 @@ struct PlannerParams {
   /// probabilities (collisions are always counted one per point). Off by default.
   bool weight_point_counts = false;
   std::uint32_t seed = 0;                ///< the high-point draw
+  /// Treat a pose with any corner of the palm or finger boxes more than table_tolerance
+  /// below the table (z = 0 of the object frame) as a collision. The original has this
+  /// test but disabled, leaving the table to the PR2 pipeline's later collision checks
+  /// (docs/decisions.md, grasping).
+  bool check_table_collisions = true;
+  double table_tolerance = 0.005;        ///< [m]
+  /// [m] The palm and finger boxes grow by this on every side in the point-collision
+  /// test (not in the table test), and every start pose backs off by it: 0 is the
+  /// original, whose deepest pose may leave the palm touching a surface that lies
+  /// between the sampled points.
+  double collision_margin = 0.0;
 
   /// The space box between the pads, wrist frame [m].
   Eigen::Vector3d space_min{0.138, -0.0405, -0.005};
