@@ -235,3 +235,24 @@ def test_stability_bad_input():
     cs = grasping.ContactStability(np.zeros((3, 3)), np.full(3, 0.5))
     with pytest.raises(InputError, match="wrist"):
         cs.evaluate(np.ones((4, 4)))
+
+
+def test_high_point_orthogonality_is_the_closed_form():
+    # Straight-down grasps with wrist y toward the box axis: the angle to the nearest
+    # object axis is the yaw of wrist y modulo pi/2; orthogonality = max(0, 1 - angle / (pi/6)).
+    a, z = np.meshgrid(np.linspace(0, 2 * np.pi, 72, endpoint=False), np.linspace(0, 0.12, 25))
+    side = np.c_[0.025 * np.cos(a.ravel()), 0.025 * np.sin(a.ravel()), z.ravel()]
+    r, t = np.meshgrid(np.linspace(0.0025, 0.025, 10), np.linspace(0, 2 * np.pi, 36, endpoint=False))
+    top = np.c_[r.ravel() * np.cos(t.ravel()), r.ravel() * np.sin(t.ravel()), np.full(r.size, 0.12)]
+    plan = grasping.plan_grasps(np.vstack([side, top]) + [0.6, 0.0, 0.75], seed=5)
+    inv = np.linalg.inv(plan.box.object_to_cloud)
+    high = [g for g in plan.grasps if g.family == "high_point"]
+    assert high
+    seen = set()
+    for g in high:
+        y = (inv @ g.wrist)[:3, 1]
+        a = np.arctan2(y[1], y[0]) % (np.pi / 2)
+        a = min(a, np.pi / 2 - a)
+        assert g.features.orthogonality == pytest.approx(max(0.0, 1 - a / (np.pi / 6)), abs=1e-9)
+        seen.add(round(g.features.orthogonality, 3))
+    assert len(seen) > 1  # not all trivially aligned

@@ -22,7 +22,8 @@
 ///  - high point: straight down on up to max_high_point_grasps random points within
 ///    high_point_band of the top, one finger toward the box axis (seeded).
 /// Each start pose is pushed in along the approach in palm_step steps (the depth search)
-/// while no point lies in the palm or finger boxes, for at most half the largest box
+/// while no point lies in the palm or finger boxes (grown by collision_margin) and the
+/// hand stays above the table (check_table_collisions), for at most half the largest box
 /// dimension + depth_margin; poses with more than min_good_grasp_points in the space box
 /// are kept, the deepest backoff_depth_steps of them.
 /// Quality q = w . features, probability = 1 / (1 + exp(-(q - 50) / (150 / 3.6))) (0 when
