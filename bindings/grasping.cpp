@@ -36,7 +36,8 @@ Eigen::Matrix3Xd cloud_arg(const py::handle& obj, const char* name) {
 
 Eigen::VectorXd weights_arg(const py::handle& obj, const char* name) {
   if (obj.is_none()) return Eigen::VectorXd();
-  DoubleArray a = vector_arg(obj, name, /*allow_empty=*/true);
+  // Given weights must be non-empty: an empty array would silently mean unit weights.
+  DoubleArray a = vector_arg(obj, name);
   return Eigen::Map<const Eigen::VectorXd>(a.data(), a.size());
 }
 

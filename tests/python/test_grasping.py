@@ -157,6 +157,10 @@ def test_empty_cloud_and_bad_parameters():
         grasping.planner_params(not_a_parameter=1)
     with pytest.raises(ValueError, match="weights"):
         grasping.plan_grasps(box_cloud(0.1, 0.05, 0.1), np.ones(3))
+    with pytest.raises(ValueError, match="weights"):
+        grasping.plan_grasps(box_cloud(0.1, 0.05, 0.1), np.ones(0))
+    with pytest.raises(ValueError, match="weights"):
+        grasping.find_object_box(box_cloud(0.1, 0.05, 0.1), np.full(len(box_cloud(0.1, 0.05, 0.1)), np.nan))
     assert len(grasping.plan_grasps(box_cloud(0.3, 0.2, 0.03)).grasps) == 0
 
 

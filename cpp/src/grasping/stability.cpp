@@ -65,7 +65,8 @@ FingerContact ContactStability::finger(const Eigen::Isometry3d& wrist, bool left
                             static_cast<float>(c.pad_centre.z()));
   const int found = tree_->kd.nearestKSearch(query, k, idx, d2);
   idx.resize(static_cast<std::size_t>(found));
-  // Distances and ties in double from the original points (the tree holds floats).
+  // Distances and order in double from the original points. The tree holds floats, so
+  // membership at the k-th distance is exact to about 1e-7 m at tabletop coordinates.
   std::vector<std::pair<double, int>> by_distance;
   for (int i : idx) by_distance.push_back({(points_.col(i) - c.pad_centre).norm(), i});
   std::stable_sort(by_distance.begin(), by_distance.end());
