@@ -39,8 +39,10 @@ TEST(GraspingPlanner, TallNarrowBoxSideGraspAcrossTheMinorAxis) {
   EXPECT_EQ(r.fits_in_hand, Eigen::Vector3d(0.0, 1.0, 0.0));
   // Ranked by probability within the groups, group 0 (across y, the short side) first.
   for (std::size_t i = 1; i < r.grasps.size(); ++i) {
-    EXPECT_LE(r.grasps[i - 1].group == 2 ? 0 : r.grasps[i - 1].group, r.grasps[i].group == 2 ? 2 : r.grasps[i].group);
-    if (r.grasps[i - 1].group == r.grasps[i].group) EXPECT_GE(r.grasps[i - 1].probability, r.grasps[i].probability);
+    EXPECT_LE(r.grasps[i - 1].group, r.grasps[i].group);
+    if (r.grasps[i - 1].group == r.grasps[i].group) {
+      EXPECT_GE(r.grasps[i - 1].probability, r.grasps[i].probability);
+    }
   }
   // Every candidate is collision-free and holds enough points.
   for (const GraspCandidate& g : r.grasps) {
@@ -150,8 +152,11 @@ TEST(GraspingPlanner, TableCollisionsStopTheDepthSearch) {
   const PlanResult on = plan_grasps(p, Eigen::VectorXd(), params);
   ASSERT_FALSE(on.grasps.empty());
   for (const GraspCandidate& c : on.grasps) EXPECT_GE(lowest_corner(c), -0.005 - 0.026 - 1e-9);
-  for (const GraspCandidate& c : on.grasps)  // the fingertips (the lowest part overhead) stay above
-    if (c.wrist.linear().col(0).z() < -0.99) EXPECT_GE((c.wrist * Eigen::Vector3d(0.185, 0, 0)).z() - 0.75, -0.005 - 1e-9);
+  for (const GraspCandidate& c : on.grasps) {  // the fingertips (the lowest part overhead) stay above
+    if (c.wrist.linear().col(0).z() < -0.99) {
+      EXPECT_GE((c.wrist * Eigen::Vector3d(0.185, 0, 0)).z() - 0.75, -0.005 - 1e-9);
+    }
+  }
   params.check_table_collisions = false;
   const PlanResult off = plan_grasps(p, Eigen::VectorXd(), params);
   double deepest = 1e9;

@@ -260,3 +260,8 @@ def test_high_point_orthogonality_is_the_closed_form():
         assert g.features.orthogonality == pytest.approx(max(0.0, 1 - a / (np.pi / 6)), abs=1e-9)
         seen.add(round(g.features.orthogonality, 3))
     assert len(seen) > 1  # not all trivially aligned
+
+
+def test_module_example():
+    import doctest
+    assert doctest.testmod(grasping).failed == 0

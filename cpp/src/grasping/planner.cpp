@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <optional>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "pretouch/common/check.hpp"
 

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "pretouch/common/check.hpp"
 
@@ -59,7 +61,7 @@ FingerContact ContactStability::finger(const Eigen::Isometry3d& wrist, bool left
   c.left = left;
   c.pad_centre = gripper.fingertip(wrist, params_.pad_opening, left).translation();
   const int k = static_cast<int>(std::min<Eigen::Index>(params_.k, points_.cols()));
-  std::vector<int> idx(static_cast<std::size_t>(k));
+  pcl::Indices idx(static_cast<std::size_t>(k));
   std::vector<float> d2(static_cast<std::size_t>(k));
   const pcl::PointXYZ query(static_cast<float>(c.pad_centre.x()), static_cast<float>(c.pad_centre.y()),
                             static_cast<float>(c.pad_centre.z()));
@@ -68,7 +70,7 @@ FingerContact ContactStability::finger(const Eigen::Isometry3d& wrist, bool left
   // Distances and order in double from the original points. The tree holds floats, so
   // membership at the k-th distance is exact to about 1e-7 m at tabletop coordinates.
   std::vector<std::pair<double, int>> by_distance;
-  for (int i : idx) by_distance.push_back({(points_.col(i) - c.pad_centre).norm(), i});
+  for (const auto i : idx) by_distance.push_back({(points_.col(i) - c.pad_centre).norm(), static_cast<int>(i)});
   std::stable_sort(by_distance.begin(), by_distance.end());
   double sum = 0.0;
   for (const auto& [d, i] : by_distance) {
