@@ -164,7 +164,7 @@ def main() -> None:
     params = grasping.planner_params(include_high_point_grasps=False)
     full = grasping.planner_params()
     ref = NumpyPlanner(params)
-    t_np, (found, dims) = best_of(lambda: ref.plan(cloud), 3)
+    t_np, (found, dims) = best_of(lambda: ref.plan(cloud), 5)
     t_core, plan = best_of(lambda: grasping.plan_grasps(cloud, params=params), 20)
     t_full, plan_full = best_of(lambda: grasping.plan_grasps(cloud, params=full), 20)
     weights = np.random.default_rng(1).uniform(0.5, 1.0, len(cloud))

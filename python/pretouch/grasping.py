@@ -25,6 +25,7 @@ True
 
 from __future__ import annotations
 
+import copyreg
 from typing import Any
 
 import numpy as np
@@ -53,15 +54,29 @@ FEATURE_NAMES = ("point_count", "palm_dist", "side_dist", "overhead", "fits_in_h
 DEPLOYED_STABILITY = {"k": 10, "threshold": 0.9}
 
 
+def _fields(params) -> dict[str, Any]:
+    """The bound fields of a parameter struct, by name."""
+    return {name: getattr(params, name) for name in dir(params)
+            if not name.startswith("_") and not callable(getattr(params, name))}
+
+
+def _restore(cls, fields: dict[str, Any]):
+    params = cls()
+    for name, value in fields.items():
+        setattr(params, name, value)
+    return params
+
+
+# Parameter structs pickle (and deep-copy) by their fields, so they can be sent to
+# worker processes (a Dask cluster, multiprocessing).
+for _cls in (BoxParams, PlannerParams, StabilityParams):
+    copyreg.pickle(_cls, lambda p, _c=_cls: (_restore, (_c, _fields(p))))
+
+
 def _build(cls, base, overrides: dict[str, Any], what: str):
     params = cls() if base is None else base
     if base is not None and overrides:
-        # Copy so the caller's struct is left as it was.
-        copy = cls()
-        for name in dir(base):
-            if not name.startswith("_") and not callable(getattr(base, name)):
-                setattr(copy, name, getattr(base, name))
-        params = copy
+        params = _restore(cls, _fields(base))  # a copy: the caller's struct is left as it was
     for name, value in overrides.items():
         if name.startswith("_") or not hasattr(params, name) or callable(getattr(params, name)):
             raise InputError(f"{name} is not a {what} parameter")

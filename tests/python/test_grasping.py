@@ -265,3 +265,17 @@ def test_high_point_orthogonality_is_the_closed_form():
 def test_module_example():
     import doctest
     assert doctest.testmod(grasping).failed == 0
+
+
+def test_parameters_pickle_for_worker_processes():
+    import copy
+    import pickle
+    p = grasping.planner_params(seed=9, side_step=0.01, box=grasping.box_params(edge_width=0.004))
+    q = pickle.loads(pickle.dumps(p))
+    assert (q.seed, q.side_step, q.box.edge_width) == (9, 0.01, 0.004)
+    np.testing.assert_array_equal(q.space_max, p.space_max)
+    cloud = box_cloud(0.07, 0.05, 0.12, 0.3)
+    a, b = grasping.plan_grasps(cloud, params=p), grasping.plan_grasps(cloud, params=copy.deepcopy(p))
+    assert [g.quality for g in a.grasps] == [g.quality for g in b.grasps]
+    s = pickle.loads(pickle.dumps(grasping.stability_params(**grasping.DEPLOYED_STABILITY)))
+    assert (s.k, s.threshold) == (10, 0.9)
