@@ -1,7 +1,8 @@
 """Readings per second of the two-channel seashell pipeline (N = 2048, NFFT = 1024).
 
 pretouch (C++ + FFTW) against the same steps written with scipy.signal and numpy
-(benchmarks/scipy_reference.py), in the same run, on one core. Prints both and the ratio.
+(benchmarks/scipy_reference.py), in the same run, on one core. Prints both and the ratio,
+then the cost of deterministic FFTW plans (FFTW_ESTIMATE against FFTW_MEASURE).
 
     make bench        # or: .venv/bin/python benchmarks/bench_dsp.py [--readings 4000]
 """
@@ -70,7 +71,30 @@ def main(argv=None) -> int:
     print(f"ratio batch / scipy:  {rate_batch / rate_scipy:6.1f}x")
     print(f"ratio stream / scipy: {rate_stream / rate_scipy:6.1f}x")
     print(f"real time: {rate_batch / cfg.reading_rate:.0f}x the sensor's {cfg.reading_rate:.1f} readings/s")
+    plan_cost(cfg.nfft or cfg.nperseg, t_batch / args.readings)
     return 0
+
+
+def plan_cost(nfft: int, seconds_per_reading: float, repeats: int = 20000) -> None:
+    """The price of deterministic plans: FFTW_ESTIMATE (used) against FFTW_MEASURE (the
+    library's plans before; chosen by timing, so they differ between processes), timed
+    alternately in this run. A reading runs 2 x 4 transforms (two channels, 4 segments)."""
+    from pretouch._core import dsp as _dsp
+
+    # Planning time is the first plan's: FFTW keeps what FFTW_MEASURE learned (wisdom) for
+    # the rest of the process, so later plans of the same size are quick.
+    best = {}
+    for _ in range(5):  # alternate, keep the best run of each: the machine is shared
+        for measure in (False, True):
+            plan, run = _dsp._time_r2c(nfft, repeats, measure)
+            first_plan = best.get(measure, (plan, run))[0]
+            best[measure] = (first_plan, min(best.get(measure, (plan, run))[1], run))
+    (pe, re), (pm, rm) = best[False], best[True]
+    per_reading = 8 * (re - rm)
+    print(f"FFT {nfft} r2c, FFTW_ESTIMATE: {re * 1e6:6.2f} us/transform, planned in {pe * 1e6:8.0f} us")
+    print(f"FFT {nfft} r2c, FFTW_MEASURE:  {rm * 1e6:6.2f} us/transform, planned in {pm * 1e6:8.0f} us")
+    print(f"ratio ESTIMATE / MEASURE per transform: {re / rm:5.2f}; per reading that is "
+          f"{per_reading * 1e6:+.2f} us, {100 * per_reading / seconds_per_reading:+.1f} % of a reading")
 
 
 if __name__ == "__main__":

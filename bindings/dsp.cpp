@@ -12,6 +12,7 @@
 
 #include "arrays.hpp"
 #include "pretouch/common/check.hpp"
+#include "pretouch/common/fftw_planner.hpp"
 #include "pretouch/dsp/metrics.hpp"
 #include "pretouch/dsp/peak.hpp"
 #include "pretouch/dsp/seashell_estimator.hpp"
@@ -140,6 +141,20 @@ void pybind_dsp(py::module_& m) {
       },
       py::arg("x"), py::arg("fs"), py::arg("window"), py::arg("noverlap"), py::arg("nfft"),
       py::arg("detrend"), py::arg("onesided"), py::arg("scaling"), py::arg("average"));
+
+  m.def(
+      "_time_r2c",
+      [](std::size_t n, std::size_t repeats, bool measure) {
+        double plan = 0.0, run = 0.0;
+        {
+          py::gil_scoped_release release;
+          run = pretouch::time_r2c(n, repeats, measure, &plan);
+        }
+        return py::make_tuple(plan, run);
+      },
+      py::arg("n"), py::arg("repeats"), py::arg("measure"),
+      "Benchmarks only: (planning [s], one execution [s]) of an n-point r2c FFT planned "
+      "with FFTW_MEASURE or FFTW_ESTIMATE.");
 
   m.def(
       "subtract_spectra",
@@ -300,6 +315,8 @@ void pybind_dsp(py::module_& m) {
                    *pm = smo.mutable_data();
             {
               py::gil_scoped_release release;
+              // Held across the loop: each block's spectra are copied out after it.
+              pretouch::BusyGuard guard(e.busy_flag(), "SeashellEstimator");
               for (std::size_t i = 0; i < count; ++i) {
                 const double t = start_time + static_cast<double>((i + 1) * n) / c.sample_rate;
                 out.push_back(e.process_block(s.data() + i * n, r.data() + i * n, t));

@@ -1,6 +1,8 @@
 # The C++ core: one static library, knows nothing of Python. Each area lists its own
 # sources; a new area adds one block here and one header folder under include/pretouch.
 add_library(pretouch_core STATIC
+  # common: FFTW planning shared by dsp and sim (one mutex, one flag, checked sizes)
+  src/common/fftw_planner.cpp
   # acoustics: closed-open pipe physics (thesis 3.2)
   src/acoustics/pipe.cpp
   # dsp: Welch PSD, spectral subtraction, smoothing, peak refinement, streaming (3.3.5)

@@ -42,6 +42,8 @@ std::string peak_estimator_name(PeakEstimator estimator) {
 
 double refine_peak(double left, double centre, double right, SpectrumScale scale,
                    PeakEstimator estimator, double jacobsen_k) {
+  // NaN or a non-positive K would give a NaN or mirrored offset, silently.
+  require_positive("jacobsen_k", jacobsen_k);
   switch (estimator) {
     case PeakEstimator::None: return 0.0;
     case PeakEstimator::Jacobsen: {
@@ -73,6 +75,7 @@ double refine_peak(double left, double centre, double right, SpectrumScale scale
 
 Peak find_peak(const double* spectrum, std::size_t n, std::size_t first, std::size_t last,
                SpectrumScale scale, PeakEstimator estimator, double jacobsen_k) {
+  require_positive("jacobsen_k", jacobsen_k);
   if (n == 0) fail_argument("spectrum", "non-empty", n);
   if (first > last || last >= n) fail_argument("band", "a bin range inside the spectrum", last);
   Peak peak;

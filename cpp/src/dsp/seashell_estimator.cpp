@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "pretouch/common/check.hpp"
+#include "pretouch/common/fftw_planner.hpp"
 #include "pretouch/dsp/metrics.hpp"
 
 namespace pretouch::dsp {
@@ -41,6 +42,46 @@ bool all_finite(const double* x, std::size_t n) {
   return (s0 + s1 + s2 + s3) == 0.0;
 }
 
+bool all_within(const double* x, std::size_t n, double bound) {
+  // !(|x| <= bound) is true for NaN too; an OR of flags vectorizes like the sum above.
+  bool bad = false;
+  for (std::size_t i = 0; i < n; ++i) bad |= !(std::fabs(x[i]) <= bound);
+  return !bad;
+}
+
+namespace {
+// The message for a sample outside the accepted range, naming the channel.
+[[noreturn]] void fail_samples(const char* name) {
+  std::ostringstream rule;
+  rule << "finite with |x| <= " << kMaxSampleMagnitude
+       << " (larger values overflow the power spectra)";
+  fail_argument(name, rule.str().c_str(), "a sample outside that range");
+}
+
+void require_samples(const char* name, const double* x, std::size_t n) {
+  if (!all_within(x, n, kMaxSampleMagnitude)) fail_samples(name);
+}
+
+// Size caps, checked before anything is allocated or planned.
+void validate_sizes(const SeashellConfig& c) {
+  require_fft_length("nperseg", c.nperseg);
+  require_fft_length("nfft", c.nfft);
+  if (c.samples_per_reading > kMaxSamplesPerReading) {
+    std::ostringstream rule;
+    rule << "<= " << kMaxSamplesPerReading << " samples";
+    fail_argument("samples_per_reading", rule.str().c_str(), c.samples_per_reading);
+  }
+  const std::size_t bins = c.nfft / 2 + 1;
+  if (c.smoothing_width > bins) {
+    // Wider than the spectrum, the average is one constant and the peak pins to the
+    // band edge: a silent wrong reading.
+    std::ostringstream rule;
+    rule << "<= the " << bins << " bins of the spectrum (nfft/2 + 1)";
+    fail_argument("smoothing_width", rule.str().c_str(), c.smoothing_width);
+  }
+}
+}  // namespace
+
 void validate(const SeashellConfig& c) {
   require_positive("sample_rate", c.sample_rate);
   if (c.nperseg == 0) fail_argument("nperseg", ">= 1", c.nperseg);
@@ -66,6 +107,7 @@ void validate(const SeashellConfig& c) {
   if (std::floor(c.band_high / df) < std::ceil(c.band_low / df))
     fail_argument("band_low", "a band wide enough to hold one frequency bin", c.band_low);
   require_positive("jacobsen_k", c.jacobsen_k);
+  validate_sizes(c);
 }
 
 SeashellEstimator::SeashellEstimator(const SeashellConfig& config, double start_time)
@@ -87,6 +129,7 @@ SeashellEstimator::SeashellEstimator(const SeashellConfig& config, double start_
 }
 
 void SeashellEstimator::reset(double start_time) {
+  BusyGuard guard(busy_, "SeashellEstimator");
   require_finite("start_time", start_time);
   fill_ = 0;
   samples_seen_ = 0;
@@ -123,19 +166,19 @@ SeashellReading SeashellEstimator::run_pipeline(const double* sensing, const dou
 
 SeashellReading SeashellEstimator::process_block(const double* sensing, const double* reference,
                                                  double time) {
+  BusyGuard guard(busy_, "SeashellEstimator");
   const std::size_t n = config_.samples_per_reading;
-  if (!all_finite(sensing, n)) fail_argument("sensing", "finite (no NaN or inf)", "a non-finite sample");
-  if (!all_finite(reference, n))
-    fail_argument("reference", "finite (no NaN or inf)", "a non-finite sample");
+  require_samples("sensing", sensing, n);
+  require_samples("reference", reference, n);
   require_finite("time", time);
   return run_pipeline(sensing, reference, time);
 }
 
 void SeashellEstimator::push(const double* sensing, const double* reference, std::size_t n,
                              std::vector<SeashellReading>& out) {
-  if (!all_finite(sensing, n)) fail_argument("sensing", "finite (no NaN or inf)", "a non-finite sample");
-  if (!all_finite(reference, n))
-    fail_argument("reference", "finite (no NaN or inf)", "a non-finite sample");
+  BusyGuard guard(busy_, "SeashellEstimator");
+  require_samples("sensing", sensing, n);
+  require_samples("reference", reference, n);
   const std::size_t block = config_.samples_per_reading;
   std::size_t i = 0;
   while (i < n) {
@@ -157,13 +200,22 @@ void SeashellEstimator::push_interleaved(const double* frames, std::size_t n_fra
                                          std::size_t n_channels, std::size_t sensing_channel,
                                          std::size_t reference_channel,
                                          std::vector<SeashellReading>& out) {
+  BusyGuard guard(busy_, "SeashellEstimator");
   if (n_channels == 0) fail_argument("n_channels", ">= 1", n_channels);
   if (sensing_channel >= n_channels)
     fail_argument("sensing_channel", "< n_channels", sensing_channel);
   if (reference_channel >= n_channels)
     fail_argument("reference_channel", "< n_channels", reference_channel);
-  if (!all_finite(frames, n_frames * n_channels))
-    fail_argument("frames", "finite (no NaN or inf)", "a non-finite sample");
+  if (sensing_channel == reference_channel) {
+    // The same channel twice subtracts a spectrum from itself: every reading would be
+    // the band edge with SNR 0.
+    std::ostringstream got;
+    got << sensing_channel << " for both sensing_channel and reference_channel";
+    fail_argument("sensing_channel", "different from reference_channel", got.str());
+  }
+  if (n_frames > 0 && n_channels > static_cast<std::size_t>(-1) / n_frames)
+    fail_argument("n_frames", "small enough that n_frames * n_channels fits in memory", n_frames);
+  require_samples("frames", frames, n_frames * n_channels);
   const std::size_t block = config_.samples_per_reading;
   for (std::size_t f = 0; f < n_frames; ++f) {
     sensing_block_[fill_] = frames[f * n_channels + sensing_channel];

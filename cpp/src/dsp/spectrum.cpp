@@ -78,6 +78,8 @@ void subtract_spectra(const double* sensing, const double* reference, std::size_
 void moving_average(const double* in, std::size_t n, std::size_t width, double* out) {
   if (width == 0 || width % 2 == 0) fail_argument("smoothing_width", "an odd number >= 1", width);
   if (n == 0) return;
+  // Wider than the spectrum, every output is the same mean: refused, not smeared.
+  if (width > n) fail_argument("smoothing_width", "<= the number of bins in the spectrum", width);
   const std::size_t half = width / 2;
   // Running sum over the window [k - half, k + half] clipped to [0, n).
   double sum = 0.0;

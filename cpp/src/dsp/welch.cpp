@@ -4,10 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <mutex>
-
 #include "pretouch/common/check.hpp"
-#include "pretouch/dsp/fftw_planner.hpp"
+#include "pretouch/common/fftw_planner.hpp"
 
 namespace pretouch::dsp {
 
@@ -28,11 +26,6 @@ double sum_of(const double* x, std::size_t n) {
 }
 }  // namespace
 
-std::mutex& fftw_planner_mutex() {
-  static std::mutex mutex;
-  return mutex;
-}
-
 struct WelchEstimator::Plan {
   fftw_plan plan = nullptr;
   double* in = nullptr;            // nfft real samples (segment, zero padded)
@@ -44,8 +37,7 @@ struct WelchEstimator::Plan {
   double t_mean = 0.0, t_sq_sum = 0.0;
 
   ~Plan() {
-    std::lock_guard<std::mutex> lock(fftw_planner_mutex());
-    if (plan) fftw_destroy_plan(plan);
+    fftw_destroy_plan_locked(plan);
     fftw_free(in);
     fftw_free(out);
   }
@@ -61,21 +53,19 @@ WelchEstimator::WelchEstimator(WelchConfig config) : config_(std::move(config)) 
     fail_argument("noverlap", "less than nperseg", config_.noverlap);
   if (config_.nfft == 0) config_.nfft = nperseg;
   if (config_.nfft < nperseg) fail_argument("nfft", ">= nperseg", config_.nfft);
+  // Before any allocation: a huge nfft is refused with the limit, not attempted.
+  require_fft_length("nfft", config_.nfft);
 
   plan_ = std::make_unique<Plan>();
   const std::size_t nfft = config_.nfft, bins = nfft / 2 + 1;
-  plan_->in = fftw_alloc_real(nfft);
-  plan_->out = fftw_alloc_complex(bins);
+  plan_->in = fftw_alloc_real_checked(nfft);
+  plan_->out = reinterpret_cast<fftw_complex*>(fftw_alloc_complex_checked(bins));
   std::fill(plan_->in, plan_->in + nfft, 0.0);
   plan_->accumulator.assign(bins, 0.0);
-  {
-    // FFTW_MEASURE overwrites the arrays while planning; they hold nothing yet.
-    std::lock_guard<std::mutex> lock(fftw_planner_mutex());
-    plan_->plan = fftw_plan_dft_r2c_1d(static_cast<int>(nfft), plan_->in, plan_->out,
-                                       FFTW_MEASURE);
-  }
-  if (!plan_->plan) fail_argument("nfft", "a length FFTW can plan", nfft);
-  std::fill(plan_->in, plan_->in + nfft, 0.0);
+  // FFTW_ESTIMATE (common/fftw_planner.hpp): the same plan in every process, so readings
+  // are bit-identical across runs; only the planner call is serialized.
+  plan_->plan = static_cast<fftw_plan>(
+      fftw_plan_r2c("nfft", nfft, plan_->in, &plan_->out[0][0]));
 
   double sum_w = 0.0, sum_w2 = 0.0;
   for (double w : config_.window) {

@@ -5,10 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <mutex>
 
 #include "pretouch/common/check.hpp"
-#include "pretouch/dsp/fftw_planner.hpp"
+#include "pretouch/common/fftw_planner.hpp"
 
 namespace pretouch::sim {
 namespace {
@@ -102,30 +101,25 @@ FftConvolver::FftConvolver(std::size_t block, std::size_t max_taps)
     : block_(block), max_taps_(max_taps) {
   if (block == 0) fail_argument("block", ">= 1 sample", block);
   if (max_taps == 0) fail_argument("max_taps", ">= 1 sample", max_taps);
+  // Bounded before next_pow2, which would never end for sizes above 2^63.
+  require_fft_length("block", block);
+  require_fft_length("max_taps", max_taps);
   nfft_ = next_pow2(block + max_taps - 1);
   const std::size_t nc = nfft_ / 2 + 1;
-  time_ = fftw_alloc_real(nfft_);
-  spectrum_ = reinterpret_cast<double*>(fftw_alloc_complex(nc));
-  taps_freq_ = reinterpret_cast<double*>(fftw_alloc_complex(nc));
-  {
-    std::lock_guard<std::mutex> lock(dsp::fftw_planner_mutex());
-    forward_ = fftw_plan_dft_r2c_1d(static_cast<int>(nfft_), time_,
-                                    reinterpret_cast<fftw_complex*>(spectrum_), FFTW_ESTIMATE);
-    inverse_ = fftw_plan_dft_c2r_1d(static_cast<int>(nfft_),
-                                    reinterpret_cast<fftw_complex*>(spectrum_), time_,
-                                    FFTW_ESTIMATE);
-  }
+  require_fft_length("block + max_taps - 1 (rounded up to a power of 2)", nfft_);
+  time_ = fftw_alloc_real_checked(nfft_);
+  spectrum_ = fftw_alloc_complex_checked(nc);
+  taps_freq_ = fftw_alloc_complex_checked(nc);
+  forward_ = fftw_plan_r2c("block", nfft_, time_, spectrum_);
+  inverse_ = fftw_plan_c2r("block", nfft_, spectrum_, time_);
   std::fill(taps_freq_, taps_freq_ + 2 * nc, 0.0);
   taps_freq_[0] = 1.0;  // identity until taps are set
   tail_.assign(nfft_, 0.0);
 }
 
 FftConvolver::~FftConvolver() {
-  {
-    std::lock_guard<std::mutex> lock(dsp::fftw_planner_mutex());
-    fftw_destroy_plan(static_cast<fftw_plan>(forward_));
-    fftw_destroy_plan(static_cast<fftw_plan>(inverse_));
-  }
+  fftw_destroy_plan_locked(forward_);
+  fftw_destroy_plan_locked(inverse_);
   fftw_free(time_);
   fftw_free(spectrum_);
   fftw_free(taps_freq_);
@@ -192,14 +186,10 @@ std::vector<double> psd_shaping_filter(const std::vector<double>& f, const std::
   // Real, even spectrum times (-1)^k centres the impulse response at m / 2.
   std::vector<double> h(m);
   {
-    double* spec = reinterpret_cast<double*>(fftw_alloc_complex(m / 2 + 1));
-    double* out = fftw_alloc_real(m);
-    fftw_plan plan;
-    {
-      std::lock_guard<std::mutex> lock(dsp::fftw_planner_mutex());
-      plan = fftw_plan_dft_c2r_1d(static_cast<int>(m), reinterpret_cast<fftw_complex*>(spec), out,
-                                  FFTW_ESTIMATE);
-    }
+    require_fft_length("taps", m);
+    double* spec = fftw_alloc_complex_checked(m / 2 + 1);
+    double* out = fftw_alloc_real_checked(m);
+    const auto plan = static_cast<fftw_plan>(fftw_plan_c2r("taps", m, spec, out));
     for (std::size_t k = 0; k <= m / 2; ++k) {
       spec[2 * k] = (k % 2 ? -1.0 : 1.0) * mag[k];
       spec[2 * k + 1] = 0.0;
@@ -209,10 +199,7 @@ std::vector<double> psd_shaping_filter(const std::vector<double>& f, const std::
       const double w = 0.5 - 0.5 * std::cos(2.0 * kPi * static_cast<double>(n) / static_cast<double>(m));
       h[n] = w * out[n] / static_cast<double>(m);
     }
-    {
-      std::lock_guard<std::mutex> lock(dsp::fftw_planner_mutex());
-      fftw_destroy_plan(plan);
-    }
+    fftw_destroy_plan_locked(plan);
     fftw_free(spec);
     fftw_free(out);
   }

@@ -315,6 +315,10 @@ def process_wav(path, config: SeashellConfig | None = None, sensing_channel: int
     for name, index in (("sensing_channel", sensing_channel), ("reference_channel", reference_channel)):
         if not 0 <= index < data.shape[1]:
             raise ValueError(f"{name} must be in [0, {data.shape[1]}), got {index}")
+    if sensing_channel == reference_channel:
+        # A channel subtracted from itself reads the band edge with SNR 0, silently.
+        raise ValueError("sensing_channel must differ from reference_channel, got "
+                         f"{sensing_channel} for both")
     config = (SeashellConfig() if config is None else config).replace(sample_rate=float(rate))
     if data.shape[0] < config.samples_per_reading:
         raise ValueError(f"path must hold at least {config.samples_per_reading} frames for one "

@@ -113,7 +113,11 @@ def simulate(sources, distance, duration: float | None = None, n: int | None = N
         raise ValueError(f"sensor must be a SensorModel, got {type(sensor).__name__}")
     fs = sensor.sample_rate
     count = _samples(duration, n, fs)
-    d = np.asarray(distance, dtype=float)
+    raw = np.asarray(distance)
+    if raw.dtype.kind not in "fiub":
+        # float() of a complex would drop the imaginary part (numpy only warns).
+        raise ValueError(f"distance must be real [m], got dtype {raw.dtype}")
+    d = raw.astype(float)
     if d.ndim > 1 or (d.ndim == 1 and d.size != count):
         raise ValueError(f"distance must be a scalar or have one value per sample ({count}), "
                          f"got shape {d.shape}")

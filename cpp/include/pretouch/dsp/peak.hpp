@@ -45,7 +45,8 @@ struct Peak {
 
 /// Largest value of spectrum[first..last] (inclusive bins) and its refinement from the
 /// neighbours (taken outside the band when they exist, none at the spectrum's ends).
-/// \param jacobsen_k the constant K for PeakEstimator::Jacobsen.
+/// \param jacobsen_k the constant K for PeakEstimator::Jacobsen, finite and > 0 (checked
+///        whatever the estimator: InputError otherwise).
 Peak find_peak(const double* spectrum, std::size_t n, std::size_t first, std::size_t last,
                SpectrumScale scale, PeakEstimator estimator,
                double jacobsen_k = kJacobsenHann);

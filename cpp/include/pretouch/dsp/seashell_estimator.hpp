@@ -13,11 +13,21 @@
 ///   f = (k + delta) Fs / NFFT.
 ///
 /// Thread safety: an estimator owns its buffers and FFTW plans; use one per thread.
-/// Construction plans FFTs under the library's planner mutex; processing allocates
-/// nothing (the caller's output vector may grow).
+/// It refuses concurrent use: a second thread entering push, push_interleaved,
+/// process_block or reset while another is inside gets pretouch::ConcurrentUseError
+/// (a busy flag, see common/busy_flag.hpp), and the first call completes unharmed.
+/// Distinct estimators run in parallel. Construction plans FFTs with FFTW_ESTIMATE
+/// (common/fftw_planner.hpp); processing allocates nothing (the caller's output vector
+/// may grow).
+///
+/// Input limits: every sample must be finite with |x| <= kMaxSampleMagnitude (1e100),
+/// so that the power spectra (squares of sums of up to 2^24 samples) cannot overflow
+/// to inf and turn the dB subtraction and the SNR into NaN.
 
 #include <cstddef>
 #include <vector>
+
+#include "pretouch/common/busy_flag.hpp"
 
 #include "pretouch/dsp/peak.hpp"
 #include "pretouch/dsp/spectrum.hpp"
@@ -42,7 +52,15 @@ struct SeashellConfig {
   double jacobsen_k = kJacobsenHann;      ///< K of eq. (3.20)
 };
 
-/// Throws std::invalid_argument naming the first bad field.
+/// Largest |sample| the estimator accepts (see the file comment).
+inline constexpr double kMaxSampleMagnitude = 1e100;
+/// Longest reading [samples per channel]: 2^26 (25 minutes at 44.1 kHz), a cap so that
+/// a typo cannot allocate gigabytes.
+inline constexpr std::size_t kMaxSamplesPerReading = std::size_t(1) << 26;
+
+/// Throws std::invalid_argument naming the first bad field. Also refuses nperseg and
+/// nfft above kMaxFftLength, samples_per_reading above kMaxSamplesPerReading and a
+/// smoothing_width wider than the nfft/2 + 1 bins of the spectrum, each with its limit.
 void validate(const SeashellConfig& config);
 
 struct SeashellReading {
@@ -96,6 +114,10 @@ class SeashellEstimator {
   /// `time`, independent of the streaming state.
   SeashellReading process_block(const double* sensing, const double* reference, double time);
 
+  /// The busy flag guarding this estimator: a caller that makes several calls that
+  /// belong together (process_block then last_spectra) holds a BusyGuard on it.
+  BusyFlag& busy_flag() { return busy_; }
+
  private:
   SeashellReading run_pipeline(const double* sensing, const double* reference, double time);
 
@@ -109,9 +131,12 @@ class SeashellEstimator {
   std::size_t fill_ = 0;
   std::size_t samples_seen_ = 0;
   double start_time_ = 0.0;
+  BusyFlag busy_;
 };
 
 /// True when every x[i] is finite (no NaN, no inf); a fast vectorizable scan.
 bool all_finite(const double* x, std::size_t n);
+/// True when every x[i] is finite with |x[i]| <= bound (NaN fails); vectorizable.
+bool all_within(const double* x, std::size_t n, double bound);
 
 }  // namespace pretouch::dsp

@@ -22,7 +22,8 @@ void subtract_spectra(const double* sensing, const double* reference, std::size_
 
 /// Centred moving average of odd `width` bins (>= 1). At the edges the window shrinks
 /// to the bins that exist (mean of what is there), so the ends are not pulled toward
-/// zero as a zero-padded convolution would. width = 1 copies. out may not alias in.
+/// zero as a zero-padded convolution would. width = 1 copies; width > n is refused
+/// (InputError naming smoothing_width). out may not alias in.
 void moving_average(const double* in, std::size_t n, std::size_t width, double* out);
 
 }  // namespace pretouch::dsp

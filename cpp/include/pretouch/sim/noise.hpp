@@ -7,7 +7,7 @@
 /// overlap-add convolver that both the noise shaping and the cavity filter use.
 ///
 /// Thread safety: every object owns its state; use one per thread. FFTW plans are made
-/// under the library's planner mutex (pretouch/dsp/fftw_planner.hpp).
+/// with FFTW_ESTIMATE under the library's planner mutex (pretouch/common/fftw_planner.hpp).
 
 #include <cstddef>
 #include <cstdint>
