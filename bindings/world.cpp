@@ -115,6 +115,8 @@ py::dict grasp_out(const GraspResult& r) {
 }  // namespace
 
 void pybind_world(py::module_& m) {
+  // The coordinate range the world accepts [m] (scene files check against it).
+  m.attr("MAX_COORDINATE") = pretouch::world::kMaxCoordinate;
   m.attr("TABLE") = kTable;
   m.attr("NOTHING") = kNothing;
 

@@ -21,3 +21,7 @@ target_link_libraries(test_mapping PRIVATE pretouch_octomap)
 target_link_libraries(test_perception PRIVATE pcl_common pcl_io)
 pretouch_add_gtest(test_world cpp/test_world_mesh.cpp cpp/test_world_camera.cpp
                    cpp/test_world_gripper.cpp cpp/test_world_sensors.cpp)
+# Reliability: busy flags, size and coordinate limits, FFTW planning (no area of its own).
+pretouch_add_gtest(test_reliability cpp/test_reliability.cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(test_reliability PRIVATE Threads::Threads)

@@ -43,7 +43,12 @@ TEST(WorldCamera, LookAtBuildsAnOpticalFrame) {
   EXPECT_TRUE(p.linear().col(2).isApprox(Eigen::Vector3d(1, 0, 0)));   // z forward
   EXPECT_TRUE(p.linear().col(0).isApprox(Eigen::Vector3d(0, -1, 0)));  // x right
   EXPECT_TRUE(p.linear().col(1).isApprox(Eigen::Vector3d(0, 0, -1)));  // y down
-  EXPECT_THROW(look_at({0, 0, 1}, {0, 0, 0}), std::invalid_argument);   // along up
+  // Straight down along up: accepted, image up is world +x (optical y = -x).
+  const Eigen::Isometry3d down = look_at({0, 0, 1}, {0, 0, 0});
+  EXPECT_TRUE(down.linear().col(2).isApprox(Eigen::Vector3d(0, 0, -1), 1e-12));
+  EXPECT_TRUE(down.linear().col(1).isApprox(Eigen::Vector3d(-1, 0, 0), 1e-12));
+  EXPECT_NEAR(down.linear().determinant(), 1.0, 1e-12);
+  EXPECT_THROW(look_at({-1e39, 0, 1.45}, {0, 0, 0}), pretouch::InputError);  // beyond range
 }
 
 TEST(WorldCamera, ProjectsAPlaneAtKnownDepth) {

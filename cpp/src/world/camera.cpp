@@ -64,6 +64,9 @@ DepthFrame DepthCamera::capture(const World& world, const Eigen::Isometry3d& pos
   const Eigen::Matrix3d r = pose.linear();
   if (!(r.transpose() * r).isApprox(Eigen::Matrix3d::Identity(), 1e-6) || r.determinant() < 0)
     fail_argument("pose", "a rigid transform (rotation part orthonormal, det +1)", "other");
+  require_coordinate("pose (the camera's eye)", pose.translation());
+  // The whole frame is one query: the world must not change between its ray batches.
+  const ReadScope scope = world.read_scope();
   const CameraParams& p = params_;
   const std::size_t n = std::size_t(p.width) * std::size_t(p.height);
   DepthFrame f;
@@ -162,13 +165,21 @@ DepthFrame DepthCamera::capture(const World& world, const Eigen::Isometry3d& pos
 }
 
 Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up) {
-  if (!eye.allFinite()) fail_argument("eye", "finite", "non-finite");
-  if (!target.allFinite()) fail_argument("target", "finite", "non-finite");
+  require_coordinate("eye", eye);
+  require_coordinate("target", target);
+  if (!(up.allFinite() && up.norm() > 0.0)) fail_argument("up", "finite and non-zero", up.norm());
   const Eigen::Vector3d fwd = target - eye;
   if (!(fwd.norm() > 1e-9)) fail_argument("target", "different from eye", fwd.norm());
   const Eigen::Vector3d z = fwd.normalized();
-  Eigen::Vector3d x = z.cross(up);  // image right = forward x up (y down in image)
-  if (!(x.norm() > 1e-9)) fail_argument("up", "not parallel to the viewing direction", x.norm());
+  Eigen::Vector3d x = z.cross(up.normalized());  // image right = forward x up (y down in image)
+  if (!(x.norm() > 1e-6)) {
+    // Looking along `up` (a camera straight down at the table): any image "up" is as
+    // good as another, so take world +x (the robot's forward), or +y if the view is
+    // along x. See docs/decisions.md.
+    const Eigen::Vector3d fallback =
+        std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    x = z.cross(fallback);
+  }
   x.normalize();
   const Eigen::Vector3d y = z.cross(x);
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();

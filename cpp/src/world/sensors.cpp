@@ -28,9 +28,12 @@ void require_opening(const Gripper& gripper, double opening) {
 
 void SeashellParams::validate() const {
   require_positive("pipe_radius", pipe_radius);
-  if (disk_rings < 0) fail_argument("disk_rings", ">= 0", disk_rings);
-  if (rays_per_ring < 3) fail_argument("rays_per_ring", ">= 3", rays_per_ring);
-  if (extent_rings < 0) fail_argument("extent_rings", ">= 0", extent_rings);
+  // Capped: rays per reading grow as disk_rings x rays_per_ring (and extent_rings x
+  // rays_per_ring), and a typo of 10^8 would run for hours.
+  if (disk_rings < 0 || disk_rings > 64) fail_argument("disk_rings", "in [0, 64]", disk_rings);
+  if (rays_per_ring < 3 || rays_per_ring > 1024)
+    fail_argument("rays_per_ring", "in [3, 1024]", rays_per_ring);
+  if (extent_rings < 0 || extent_rings > 64) fail_argument("extent_rings", "in [0, 64]", extent_rings);
   if (extent_rings > 0 && !(std::isfinite(extent_max_radius) && extent_max_radius > 2.0 * pipe_radius))
     fail_argument("extent_max_radius", "finite and > 2 pipe_radius", extent_max_radius);
   require_positive("extent_tolerance", extent_tolerance);

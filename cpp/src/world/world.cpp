@@ -1,7 +1,10 @@
 #include "pretouch/world/world.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <mutex>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -38,13 +41,39 @@ struct World::Embree {
   }
 };
 
-World::World(Table table) : table_(std::move(table)) {
-  require_finite("table.height", table_.height);
-  require_finite("table.center_x", table_.center_x);
-  require_finite("table.center_y", table_.center_y);
-  require_positive("table.size_x", table_.size_x);
-  require_positive("table.size_y", table_.size_y);
-  require_positive("table.thickness", table_.thickness);
+void require_coordinate(const char* name, const Eigen::Vector3d& p) {
+  for (int i = 0; i < 3; ++i)
+    if (!(std::abs(p[i]) <= kMaxCoordinate)) {
+      std::ostringstream rule, got;
+      rule << "finite with every |coordinate| <= " << kMaxCoordinate << " m";
+      got << "[" << p.x() << ", " << p.y() << ", " << p.z() << "]";
+      fail_argument(name, rule.str().c_str(), got.str());
+    }
+}
+
+namespace {
+void require_extent(const char* name, double v) {
+  if (!(std::isfinite(v) && v > 0.0 && v <= 2.0 * kMaxCoordinate)) {
+    std::ostringstream rule;
+    rule << "finite, > 0 and <= " << 2.0 * kMaxCoordinate << " m";
+    fail_argument(name, rule.str().c_str(), v);
+  }
+}
+}  // namespace
+
+// The busy flags and the build mutex; a struct on the heap so World stays movable.
+struct World::Sync {
+  ReadWriteBusy busy;
+  std::mutex build;
+  std::atomic<bool> dirty{true};
+};
+
+World::World(Table table) : table_(std::move(table)), sync_(std::make_unique<Sync>()) {
+  require_coordinate("table (center_x, center_y, height)",
+                     Eigen::Vector3d(table_.center_x, table_.center_y, table_.height));
+  require_extent("table.size_x", table_.size_x);
+  require_extent("table.size_y", table_.size_y);
+  require_extent("table.thickness", table_.thickness);
   table_.material.validate("table.material");
   table_mesh_ = make_box(table_.size_x, table_.size_y, table_.thickness)
                     .transformed(Eigen::Isometry3d(Eigen::Translation3d(
@@ -56,6 +85,7 @@ World::World(World&&) noexcept = default;
 World& World::operator=(World&&) noexcept = default;
 
 int World::add_object(Object object) {
+  WriteScope scope(sync_->busy, "World");
   const std::string where = "objects[" + std::to_string(objects_.size()) + "]";
   require_positive((where + ".mass").c_str(), object.mass);
   if (object.parts.empty()) fail_argument((where + ".parts").c_str(), "non-empty", 0);
@@ -64,6 +94,11 @@ int World::add_object(Object object) {
     const std::string pw = where + ".parts[" + std::to_string(p) + "]";
     object.parts[p].mesh.validate((pw + ".mesh").c_str());
     object.parts[p].material.validate((pw + ".material").c_str());
+    // Every vertex where it will be, inside the stated range (Embree works in float).
+    const TriangleMesh& m = object.parts[p].mesh;
+    for (std::size_t v = 0; v < m.vertex_count(); ++v)
+      require_coordinate((pw + ".mesh vertex " + std::to_string(v) + " in the world").c_str(),
+                         object.pose * m.vertex(v));
   }
   objects_.push_back(std::move(object));
   invalidate();
@@ -71,14 +106,20 @@ int World::add_object(Object object) {
 }
 
 void World::set_pose(int index, const Eigen::Isometry3d& pose) {
+  WriteScope scope(sync_->busy, "World");
   if (index < 0 || index >= static_cast<int>(objects_.size()))
     fail_argument("index", "a valid object index", index);
   if (!pose.matrix().allFinite()) fail_argument("pose", "finite", "non-finite");
+  for (const Part& part : objects_[static_cast<std::size_t>(index)].parts)
+    for (std::size_t v = 0; v < part.mesh.vertex_count(); ++v)
+      require_coordinate("pose (a vertex of the moved object in the world)", pose * part.mesh.vertex(v));
   objects_[static_cast<std::size_t>(index)].pose = pose;
   invalidate();
 }
 
-void World::invalidate() { dirty_ = true; }
+void World::invalidate() { sync_->dirty.store(true); }
+
+ReadScope World::read_scope() const { return ReadScope(sync_->busy, "World"); }
 
 const Object& World::object(int index) const {
   if (index < 0 || index >= static_cast<int>(objects_.size()))
@@ -95,7 +136,8 @@ const Material& World::material(int obj, int part) const {
 
 const TriangleMesh& World::world_mesh(int obj, int part) const {
   if (obj == kTable) return table_mesh_;
-  commit();
+  ReadScope scope(sync_->busy, "World");
+  commit_locked();
   const Object& o = object(obj);
   if (part < 0 || part >= static_cast<int>(o.parts.size())) fail_argument("part", "a valid part index", part);
   return world_meshes_[static_cast<std::size_t>(obj)][static_cast<std::size_t>(part)];
@@ -117,7 +159,16 @@ Eigen::Vector3d World::center_of_mass(int index) const {
 }
 
 void World::commit() const {
-  if (!dirty_ && embree_) return;
+  ReadScope scope(sync_->busy, "World");
+  commit_locked();
+}
+
+void World::commit_locked() const {
+  // Double-checked: the common case (built, unchanged) takes no lock. Changes cannot run
+  // during a query (the caller holds a read scope), so only queries race here.
+  if (!sync_->dirty.load()) return;
+  std::lock_guard<std::mutex> lock(sync_->build);
+  if (!sync_->dirty.load()) return;
   if (!embree_) embree_ = std::make_unique<Embree>();
   if (embree_->scene) rtcReleaseScene(embree_->scene);
   embree_->scene = rtcNewScene(embree_->device);
@@ -135,7 +186,7 @@ void World::commit() const {
   rtcCommitScene(embree_->scene);
   if (rtcGetDeviceError(embree_->device) != RTC_ERROR_NONE)
     throw std::runtime_error("Embree: building the scene failed");
-  dirty_ = false;
+  sync_->dirty.store(false);
 }
 
 std::pair<int, int> World::part_of_geometry(std::uint32_t geometry) const {
@@ -162,11 +213,12 @@ void init_ray(RTCRay& r, const float o[3], const float d[3], float tnear, float 
 
 RayHit World::cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
                    double max_distance) const {
-  if (!origin.allFinite()) fail_argument("origin", "finite", "non-finite");
+  require_coordinate("origin", origin);
   const double len = direction.norm();
   if (!(std::isfinite(len) && len > 0.0)) fail_argument("direction", "finite and non-zero", len);
   if (!(max_distance > 0.0)) fail_argument("max_distance", "> 0", max_distance);
-  commit();
+  ReadScope scope(sync_->busy, "World");
+  commit_locked();
   const Eigen::Vector3d d = direction / len;
   const float o[3] = {float(origin.x()), float(origin.y()), float(origin.z())};
   const float df[3] = {float(d.x()), float(d.y()), float(d.z())};
@@ -193,7 +245,10 @@ RayHit World::cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& directi
 }
 
 bool World::occluded(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
-  commit();
+  require_coordinate("a", a);
+  require_coordinate("b", b);
+  ReadScope scope(sync_->busy, "World");
+  commit_locked();
   const Eigen::Vector3d d = b - a;
   const double len = d.norm();
   if (!(len > 0.0)) return false;
@@ -209,7 +264,10 @@ bool World::occluded(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
 
 void World::cast_batch(const float origin[3], const float* directions, std::size_t n, float t_max,
                        RawHit* out, bool coherent) const {
-  commit();
+  require_coordinate("origin", Eigen::Vector3d(origin[0], origin[1], origin[2]));
+  if (!(t_max > 0.0)) fail_argument("t_max", "> 0", t_max);
+  ReadScope scope(sync_->busy, "World");
+  commit_locked();
   // Packets of 8 neighbouring rays: Embree traverses them together with SIMD, which for
   // coherent camera rays is about twice the single-ray rate.
   alignas(32) RTCRayHit8 rh;
@@ -254,7 +312,9 @@ void World::cast_batch(const float origin[3], const float* directions, std::size
 
 void World::occluded_batch(const float origin[3], const float* targets, std::size_t n,
                            std::uint8_t* blocked) const {
-  commit();
+  require_coordinate("origin", Eigen::Vector3d(origin[0], origin[1], origin[2]));
+  ReadScope scope(sync_->busy, "World");
+  commit_locked();
   alignas(32) RTCRay8 r;
   alignas(32) int valid[8];
   for (std::size_t base = 0; base < n; base += 8) {

@@ -82,6 +82,8 @@ class DepthCamera {
   /// Unit-z ray directions in the camera frame: ((u - cx)/fx, (v - cy)/fy, 1) per pixel.
   const std::vector<float>& ray_directions() const { return rays_; }
   /// Renders `world` from `pose` (camera optical frame -> world) with noise seed `seed`.
+  /// Holds the world's read scope for the whole frame (a concurrent set_pose is refused
+  /// with ConcurrentUseError); several threads may capture with one camera at once.
   DepthFrame capture(const World& world, const Eigen::Isometry3d& pose, std::uint64_t seed) const;
 
  private:
@@ -90,7 +92,9 @@ class DepthCamera {
 };
 
 /// A camera pose (optical frame -> world) at `eye` looking at `target`, image "up" as
-/// close to world `up` as possible. Throws when eye == target or the view is along `up`.
+/// close to world `up` as possible. When the view is along `up` (straight down), image up
+/// is world +x instead (+y when the view is along x). Throws InputError when eye ==
+/// target, or a point is outside kMaxCoordinate [m].
 Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
                           const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ());
 

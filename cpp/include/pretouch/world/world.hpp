@@ -13,10 +13,21 @@
 #include <string>
 #include <vector>
 
+#include "pretouch/common/busy_flag.hpp"
 #include "pretouch/world/material.hpp"
 #include "pretouch/world/mesh.hpp"
 
 namespace pretouch::world {
+
+/// Largest |coordinate| the world accepts, for every point it is given (table, object
+/// poses and vertices, ray origins, camera eyes and targets) [m]: 1e4 m, far beyond any
+/// tabletop and far inside float (Embree computes in float; 1e39 is inf there and aborts
+/// inside Embree). Checked before anything reaches Embree.
+inline constexpr double kMaxCoordinate = 1e4;
+
+/// Throws InputError naming `name` unless every component of p is finite with
+/// |p_i| <= kMaxCoordinate.
+void require_coordinate(const char* name, const Eigen::Vector3d& p);
 
 /// One rigid piece of an object with one material (the coffee press's glass, its base).
 struct Part {
@@ -66,8 +77,15 @@ struct RawHit {
 };
 
 /// The scene. Adding objects is cheap; the Embree acceleration structure is (re)built on
-/// the first query after a change. Queries are const and may run from several threads
-/// once built; adding objects is not thread-safe.
+/// the first query after a change.
+///
+/// Thread safety: queries (cast, occluded, the batches, world_mesh, commit, and a
+/// camera's capture, which holds a read_scope for the whole frame) may run from several
+/// threads at once; the first query after a change builds the structure under a mutex
+/// while the others wait for it. Changes (add_object, set_pose) refuse to overlap
+/// anything: a change while another thread queries, or a query while another thread
+/// changes, throws pretouch::ConcurrentUseError (the change is not applied; the other
+/// call completes unharmed).
 class World {
  public:
   explicit World(Table table = Table());
@@ -114,16 +132,22 @@ class World {
   /// Builds the acceleration structure now (queries do it lazily).
   void commit() const;
 
+  /// Marks a query spanning several calls (a camera frame): changes refuse to run until
+  /// it ends. Throws ConcurrentUseError if a change is running now.
+  ReadScope read_scope() const;
+
  private:
   struct Embree;
+  struct Sync;
   void invalidate();
+  void commit_locked() const;
   Table table_;
   std::vector<Object> objects_;
   mutable std::vector<std::vector<TriangleMesh>> world_meshes_;  // [object][part]
   TriangleMesh table_mesh_;
   mutable std::vector<std::pair<int, int>> geometry_parts_;
   mutable std::unique_ptr<Embree> embree_;
-  mutable bool dirty_ = true;
+  std::unique_ptr<Sync> sync_;  // busy flags and the build mutex (not movable, so on the heap)
 };
 
 }  // namespace pretouch::world
