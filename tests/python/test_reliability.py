@@ -1,0 +1,303 @@
+"""Each reproduction of the reliability report, kept as a test: crashes, hangs and silent
+wrong results turned into named errors or right answers.
+
+Items that belong to other areas (PCD files, the occupancy map, the CLI's own commands)
+are tested with those areas.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from pretouch.dsp import SeashellConfig, SeashellEstimator, find_peak, process, process_wav, refine_peak, welch
+from pretouch.errors import ConcurrentUseError, InputError, PretouchError
+from pretouch.io import write_wav
+
+
+def _noise(n, seed=0):
+    rng = np.random.default_rng(seed)
+    return rng.standard_normal(n), rng.standard_normal(n)
+
+
+# --- Crashes ----------------------------------------------------------------------------
+
+def test_welch_nfft_2_pow_31_plus_1_is_refused_with_the_limit():
+    with pytest.raises(ValueError, match=r"nfft must be in \[1, 16777216\]"):
+        welch(np.zeros(1024), nperseg=256, nfft=2**31 + 1)
+
+
+def test_seashell_config_nfft_2_pow_28_is_refused_with_the_limit():
+    with pytest.raises(InputError, match=r"nfft must be in \[1, 16777216\]"):
+        SeashellConfig(nfft=2**28)
+
+
+def test_world_cast_at_1e39_is_refused_before_embree():
+    from pretouch.world import World
+    with pytest.raises(InputError, match=r"origin must be finite with every \|coordinate\| <= 10000 m"):
+        World().cast(np.array([[0, 0, 1e39]]), np.array([[0, 0, -1.0]]))
+
+
+def test_scene_eye_at_minus_1e39_is_a_scene_error():
+    from pretouch.world import SceneError, parse_scene
+    with pytest.raises(SceneError, match="camera.eye"):
+        parse_scene({"camera": {"eye": [-1e39, 0, 1.45], "target": [0.6, 0, 0.75]}, "objects": []})
+
+
+def test_one_estimator_pushed_from_4_threads_refuses_or_agrees():
+    s, r = _noise(2048 * 8, seed=4)
+    want = process(s, r)
+    est = SeashellEstimator()
+    results, errors, other = [], [], []
+    start = threading.Barrier(4)
+
+    def worker():
+        start.wait()
+        for _ in range(30):
+            try:
+                results.append(est.push(s[:2048], r[:2048]).frequency)
+            except ConcurrentUseError as e:
+                errors.append(str(e))
+            except Exception as e:  # noqa: BLE001 - any other outcome is the bug
+                other.append(e)
+
+    threads = [threading.Thread(target=worker) for _ in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not other
+    assert len(results) + len(errors) == 120 and results
+    for freq in results:  # every completed call is one whole, correct reading
+        assert freq.shape == (1,) and freq[0] == want.frequency[0]
+    assert all("SeashellEstimator is already in use by another thread" in e for e in errors)
+
+
+def test_world_set_pose_while_another_thread_captures_refuses_or_agrees():
+    from pretouch.world import KinectCamera, load_scene
+    from pathlib import Path
+    scene = load_scene(Path(__file__).resolve().parents[2] / "scenes" / "coffee_press.toml")
+    world, cam, pose = scene.build_world(), KinectCamera(width=160, height=120, fx=131.25, fy=131.25,
+                                                          cx=79.5, cy=59.5), scene.camera_pose()
+    first_pose = np.asarray(world.object_pose(0))
+    want = cam.capture(world, pose, seed=1).points
+    stop = threading.Event()
+    bad, refused, frames = [], [], []
+
+    def capture():
+        while not stop.is_set():
+            try:
+                frames.append(cam.capture(world, pose, seed=1).points)
+            except ConcurrentUseError:
+                refused.append(1)
+            except Exception as e:  # noqa: BLE001
+                bad.append(e)
+
+    threads = [threading.Thread(target=capture) for _ in range(3)]
+    for t in threads:
+        t.start()
+    setter_refused = 0
+    try:
+        for _ in range(200):
+            try:
+                world.set_pose(0, first_pose)  # the same pose: every frame must stay `want`
+            except ConcurrentUseError:
+                setter_refused += 1
+    finally:
+        stop.set()
+        for t in threads:
+            t.join()
+    assert not bad
+    assert frames and setter_refused + len(refused) > 0
+    for f in frames:
+        np.testing.assert_array_equal(f, want)
+
+
+# --- Hangs ------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("nfft", [1000003, 2**20 + 7])
+def test_awkward_fft_lengths_plan_in_well_under_a_second(nfft):
+    x = np.random.default_rng(0).standard_normal(4096)
+    t0 = time.perf_counter()
+    f, p = welch(x, nperseg=1024, nfft=nfft)
+    assert time.perf_counter() - t0 < 5.0  # FFTW_MEASURE took over 60 s for 1000003
+    assert p.shape == (nfft // 2 + 1,) and np.all(np.isfinite(p))
+
+
+def test_welch_nfft_2_pow_27_is_refused_not_planned_for_minutes():
+    t0 = time.perf_counter()
+    with pytest.raises(ValueError, match="16777216"):
+        welch(np.zeros(4096), nperseg=1024, nfft=2**27)
+    assert time.perf_counter() - t0 < 1.0
+
+
+def test_estimator_with_nfft_2_pow_20_plus_7_constructs_quickly():
+    t0 = time.perf_counter()
+    est = SeashellEstimator(SeashellConfig(nfft=2**20 + 7, smoothing_width=51))
+    assert time.perf_counter() - t0 < 5.0
+    assert est.frequencies.size == (2**20 + 7) // 2 + 1
+
+
+def test_rays_per_ring_10_pow_8_is_refused_with_the_limit():
+    from pretouch.world import World, seashell_geometry
+    with pytest.raises(ValueError, match=r"rays_per_ring must be in \[3, 1024\]"):
+        seashell_geometry(World(), np.eye(4), 0.05, rays_per_ring=10**8)
+
+
+# --- Silent wrong results ---------------------------------------------------------------
+
+def test_sensing_channel_equal_to_reference_channel_is_refused(tmp_path):
+    s, r = _noise(4096)
+    est = SeashellEstimator()
+    with pytest.raises(InputError, match="sensing_channel.*reference_channel"):
+        est.push_interleaved(np.stack([s, r], axis=1), 2, 0, 0)
+    path = tmp_path / "two.wav"
+    write_wav(path, 44100, np.stack([s, r], axis=1) * 0.1)
+    with pytest.raises(ValueError, match="sensing_channel must differ from reference_channel"):
+        process_wav(path, sensing_channel=1, reference_channel=1)
+
+
+@pytest.mark.parametrize("k", [float("nan"), 0.0, -1.36])
+def test_find_peak_and_refine_peak_refuse_bad_jacobsen_k(k):
+    spectrum = np.array([0.0, 1.0, 3.0, 2.0, 0.0])
+    with pytest.raises(InputError, match="jacobsen_k"):
+        find_peak(spectrum, (1, 3), scale="power", estimator="jacobsen", jacobsen_k=k)
+    with pytest.raises(InputError, match="jacobsen_k"):
+        refine_peak(1.0, 3.0, 2.0, jacobsen_k=k)
+
+
+def test_smoothing_wider_than_the_spectrum_is_refused():
+    with pytest.raises(InputError, match=r"smoothing_width must be <= the 513 bins"):
+        SeashellConfig(smoothing_width=1025)
+    from pretouch.dsp import moving_average
+    with pytest.raises(InputError, match="smoothing_width"):
+        moving_average(np.ones(10), 11)
+
+
+def test_input_scaled_by_1e300_is_a_named_error_not_nan_snr():
+    s, r = _noise(4096)
+    with pytest.raises(InputError, match=r"sensing must be finite with \|x\| <= 1e\+100"):
+        process(s * 1e300, r * 1e300)
+    # Within the limit the reading is finite and, in dB, does not depend on the scale.
+    big = process(s * 1e90, r * 1e90)
+    small = process(s, r)
+    assert np.all(np.isfinite(big.snr))
+    np.testing.assert_allclose(big.frequency, small.frequency, rtol=0, atol=1e-6)
+
+
+def test_simulate_refuses_a_complex_distance():
+    from pretouch.sim import QuietRoom, simulate
+    with pytest.raises(ValueError, match="distance must be real"):
+        simulate([QuietRoom()], 3e-3 + 1e-3j, n=4096, seed=0)
+
+
+_READINGS = """
+import numpy as np, sys
+from pretouch.dsp import SeashellConfig, process
+rng = np.random.default_rng(11)
+s, r = rng.standard_normal(2048 * 20), rng.standard_normal(2048 * 20)
+out = process(s, r, SeashellConfig(nfft=4096, estimator="jacobsen"))
+sys.stdout.write(np.concatenate([out.frequency, out.snr]).tobytes().hex())
+"""
+
+
+def test_readings_are_bit_identical_across_processes():
+    # FFTW_MEASURE chose plans by timing, so two processes differed by about 1e-12 Hz.
+    runs = [subprocess.run([sys.executable, "-c", _READINGS], capture_output=True, text=True, check=True).stdout
+            for _ in range(2)]
+    assert runs[0] and runs[0] == runs[1]
+
+
+def test_errors_share_one_base():
+    for cls in (InputError, ConcurrentUseError):
+        assert issubclass(cls, PretouchError)
+    assert issubclass(ConcurrentUseError, RuntimeError) and issubclass(InputError, ValueError)
+
+
+# --- Scene files ------------------------------------------------------------------------
+
+_BOX = {"kind": "box", "size": [0.1, 0.1, 0.1], "position": [0.0, 0.0]}
+
+
+def _scene(**overrides):
+    data = {"objects": [dict(_BOX)]}
+    data.update(overrides)
+    return data
+
+
+def test_scene_unknown_key_materail_is_refused_with_did_you_mean():
+    from pretouch.world import SceneError, parse_scene
+    with pytest.raises(SceneError, match=r"objects\[0\]\.materail: unknown key \(did you mean 'material'\?\)"):
+        parse_scene(_scene(objects=[dict(_BOX, materail="glass")]))
+
+
+def test_scene_camera_kinect_string_is_a_scene_error():
+    from pretouch.world import SceneError, parse_scene
+    with pytest.raises(SceneError, match="camera: must be a table"):
+        parse_scene(_scene(camera="kinect"))
+
+
+@pytest.mark.parametrize("data, field", [({"camera": 5}, "camera"), ({"objects": [1]}, r"objects\[0\]"),
+                                         ({"table": {"hieght": 0.7}}, r"table\.hieght"),
+                                         ({"robot": {"shoulder": [0, 0, 1], "elbow": 1}}, r"robot\.elbow")])
+def test_scene_wrong_types_and_keys_name_the_field(data, field):
+    from pretouch.world import SceneError, parse_scene
+    with pytest.raises(SceneError, match=field):
+        parse_scene(data)
+
+
+def test_scene_object_below_the_table_is_refused():
+    from pretouch.world import SceneError, parse_scene
+    with pytest.raises(SceneError, match="lift must be >= 0"):
+        parse_scene(_scene(objects=[dict(_BOX, position=[0.0, 0.0, -0.05])]))
+
+
+def test_scene_object_off_the_table_is_refused():
+    from pretouch.world import SceneError, parse_scene
+    # The centre (0.58, 0) is on the 1.2 m table; the 0.1 m box's footprint is not.
+    with pytest.raises(SceneError, match="must lie on the table"):
+        parse_scene(_scene(objects=[dict(_BOX, position=[0.58, 0.0])]))
+
+
+def test_scene_overlapping_objects_are_refused_on_their_footprints():
+    from pretouch.world import SceneError, parse_scene
+    a = dict(_BOX, name="a", size=[0.3, 0.02, 0.1])
+    # Centres 0.12 m apart, further than any centre-distance rule would need for 0.1 m
+    # boxes, but the 0.3 m long box reaches across.
+    b = dict(_BOX, name="b", position=[0.12, 0.0])
+    with pytest.raises(SceneError, match=r"objects\[1\]: overlaps objects\[0\]"):
+        parse_scene({"objects": [a, b]})
+    # Rotated 45 degrees, a 0.1 m box's corner reaches 0.0707 m: at 0.125 m apart they clear.
+    c = dict(_BOX, name="c", position=[0.125, 0.0], yaw=45.0)
+    parse_scene({"objects": [dict(_BOX, name="d"), c]})
+    with pytest.raises(SceneError, match="overlaps"):
+        parse_scene({"objects": [dict(_BOX, name="d"), dict(c, position=[0.115, 0.0])]})
+    # Stacked (one lifted above the other) is not an overlap.
+    parse_scene({"objects": [dict(_BOX, name="low"), dict(_BOX, name="high", position=[0.0, 0.0, 0.1])]})
+
+
+def test_scene_duplicate_names_are_refused():
+    from pretouch.world import SceneError, parse_scene
+    with pytest.raises(SceneError, match=r"objects\[1\]\.name: 'twin' is already the name of objects\[0\]"):
+        parse_scene({"objects": [dict(_BOX, name="twin"), dict(_BOX, name="twin", position=[0.3, 0.0])]})
+
+
+def test_scene_1e300_m_box_is_refused():
+    from pretouch.world import SceneError, parse_scene
+    with pytest.raises(SceneError, match=r"objects\[0\]\.size"):
+        parse_scene(_scene(objects=[dict(_BOX, size=[1e300, 0.1, 0.1])]))
+
+
+def test_scene_straight_down_camera_is_accepted():
+    from pretouch.world import KinectCamera, parse_scene
+    scene = parse_scene(_scene(camera={"eye": [0.0, 0.0, 1.5], "target": [0.0, 0.0, 0.75]}))
+    pose = scene.camera_pose()
+    np.testing.assert_allclose(pose[:3, 2], [0, 0, -1], atol=1e-12)  # looking down
+    frame = KinectCamera(width=64, height=48, fx=52.5, fy=52.5, cx=31.5, cy=23.5).capture(
+        scene.build_world(), pose, seed=0)
+    assert np.isfinite(frame.depth).any()  # sees the box and the table
