@@ -39,11 +39,14 @@ py::array_t<double> to_array(std::vector<double>&& v) {
                              heap->data(), owner);
 }
 
+// Refused, never wrapped: masking to 64 bits made seed 2^64 + 5 give seed 5's samples.
 std::uint64_t seed_arg(py::int_ seed) {
-  if (PyLong_AsLongLong(seed.ptr()) < 0 && !PyErr_Occurred())
-    throw std::invalid_argument("seed must be >= 0");
-  PyErr_Clear();
-  const unsigned long long v = PyLong_AsUnsignedLongLongMask(seed.ptr());
+  const unsigned long long v = PyLong_AsUnsignedLongLong(seed.ptr());
+  if (PyErr_Occurred()) {
+    PyErr_Clear();
+    pretouch::fail_argument("seed", "an integer in [0, 2**64 - 1]",
+                            py::str(static_cast<py::object>(seed)).cast<std::string>());
+  }
   return static_cast<std::uint64_t>(v);
 }
 

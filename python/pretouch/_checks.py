@@ -41,6 +41,25 @@ def positive_int(name: str, value, minimum: int = 1) -> int:
     return int(value)
 
 
+#: Largest seed: seeds are unsigned 64-bit integers in the core (xoshiro256**, splitmix64).
+MAX_SEED = 2**64 - 1
+
+
+def seed(name: str, value) -> int:
+    """Return ``value`` as an int seed in [0, 2**64 - 1], or raise ValueError naming ``name``.
+
+    Integers only (Python or numpy): a float such as 1e23 or 5.5 is refused rather than
+    rounded, and a value outside the range is refused rather than wrapped (2**64 + 5 would
+    otherwise give seed 5's recording).
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"{name} must be an integer in [0, 2**64 - 1], got {value!r}")
+    value = int(value)
+    if not 0 <= value <= MAX_SEED:
+        raise ValueError(f"{name} must be an integer in [0, 2**64 - 1], got {value}")
+    return value
+
+
 def real_array(name: str, value, ndim: int | None = None, allow_empty: bool = False,
                finite: bool = True) -> np.ndarray:
     """Return ``value`` as a C-contiguous float64 array after checking dtype and shape."""

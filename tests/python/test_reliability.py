@@ -301,3 +301,58 @@ def test_scene_straight_down_camera_is_accepted():
     frame = KinectCamera(width=64, height=48, fx=52.5, fy=52.5, cx=31.5, cy=23.5).capture(
         scene.build_world(), pose, seed=0)
     assert np.isfinite(frame.depth).any()  # sees the box and the table
+
+
+# --- Seeds ------------------------------------------------------------------------------
+
+def test_seed_2_pow_64_plus_5_does_not_alias_seed_5():
+    from pretouch.sim import QuietRoom, simulate
+    with pytest.raises(ValueError, match=r"seed must be an integer in \[0, 2\*\*64 - 1\]"):
+        simulate([QuietRoom()], 3e-3, n=4096, seed=2**64 + 5)
+    # The top of the range is a seed of its own, not 0's or 5's.
+    top = simulate([QuietRoom()], 3e-3, n=4096, seed=2**64 - 1).sensing
+    assert not np.array_equal(top, simulate([QuietRoom()], 3e-3, n=4096, seed=5).sensing)
+
+
+def _seeded_calls():
+    from pretouch._core import sim as _sim
+    from pretouch.sim import QuietRoom, WhiteNoise, calibrate_stimulus, simulate, stimulus_level
+    from pretouch.world import KinectCamera, World, random_scene
+    cam = KinectCamera(width=8, height=6, fx=5.0, fy=5.0, cx=3.5, cy=2.5)
+    return {
+        "simulate": lambda s: simulate([QuietRoom()], 3e-3, n=2048, seed=s),
+        "render": lambda s: WhiteNoise(psd=1e-9).render(64, 44100.0, s),
+        "stimulus_level": lambda s: stimulus_level([QuietRoom()], WhiteNoise(psd=1e-9), duration=0.05, seed=s),
+        "calibrate_stimulus": lambda s: calibrate_stimulus([QuietRoom()], WhiteNoise(psd=1e-9), 0.5,
+                                                           duration=0.05, seed=s),
+        "capture": lambda s: cam.capture(World(), np.eye(4), s),
+        "random_scene": lambda s: random_scene(s, n_objects=1),
+        "core.normal": lambda s: _sim.normal(4, s),
+        "core.derive_seed": lambda s: _sim.derive_seed(s, 1),
+    }
+
+
+_SEEDED = ["simulate", "render", "stimulus_level", "calibrate_stimulus", "capture", "random_scene",
+           "core.normal", "core.derive_seed"]
+
+
+@pytest.mark.parametrize("api", _SEEDED)
+@pytest.mark.parametrize("seed", [-1, 2**64, 2**64 + 5])
+def test_out_of_range_seeds_are_refused(api, seed):
+    with pytest.raises(ValueError, match="seed"):
+        _seeded_calls()[api](seed)
+
+
+@pytest.mark.parametrize("api", [a for a in _SEEDED if not a.startswith("core.")])
+@pytest.mark.parametrize("seed", [1e23, 5.5, True])
+def test_non_integer_seeds_are_refused(api, seed):
+    with pytest.raises(ValueError, match="seed must be an integer"):
+        _seeded_calls()[api](seed)
+
+
+@pytest.mark.parametrize("seed", [2**32, 4294967296, 1e23, -1])
+def test_reproduce_seed_out_of_range_is_refused_before_any_work(tmp_path, seed):
+    from pretouch.experiments import run_all
+    with pytest.raises(ValueError, match="seed must be an integer"):
+        run_all(tmp_path / "run", n_readings=2, only=["fig37"], seed=seed, progress=lambda m: None)
+    assert not (tmp_path / "run").exists()

@@ -16,8 +16,12 @@ from __future__ import annotations
 
 import time
 
+from .. import _checks
 from .calibration import SensorCalibration, fit_sensor_model, load_readings_csv, save_readings_csv
 from .common import Progress
+
+#: Largest seed of a chapter 3 run (see :func:`run_all`).
+MAX_RUN_SEED = 2**32 - 1
 
 __all__ = ["SensorCalibration", "fit_sensor_model", "load_readings_csv", "run_all",
            "save_readings_csv"]
@@ -34,10 +38,16 @@ def run_all(output, n_readings: int = 1000, workers: int = 2, seed: int = 0, pro
         length with it.
     only : iterable of str, optional
         Names among "fig36", "fig37", "fig38", "fig39", "table31", "adaptive".
+    seed : int
+        In [0, 2**32 - 1]: each experiment derives its recordings' seeds from it
+        (``seed * 1000 + i``), which must stay distinct and inside 64 bits.
     """
     from . import adaptive, fig36_fom_grid, fig37_spectra, fig38_distance, fig39_materials, table31_stimulus
     from .report import write_report
 
+    seed = _checks.seed("seed", seed)
+    if seed > MAX_RUN_SEED:
+        raise ValueError(f"seed must be an integer in [0, 2**32 - 1] for the experiments, got {seed}")
     progress = progress or Progress()
     steps = {
         "fig37": lambda: fig37_spectra.run(output, seed=seed + 11, progress=progress),

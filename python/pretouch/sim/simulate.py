@@ -65,7 +65,7 @@ def render_ambient(sources: Sequence[Source], n: int, sample_rate: float, seed: 
     n = _checks.positive_int("n", n, minimum=0)
     s_total, r_total = np.zeros(n), np.zeros(n)
     for i, src in enumerate(_sources(sources)):
-        s, r = render_pair(src, n, sample_rate, _sim.derive_seed(int(seed), 1000 + i))
+        s, r = render_pair(src, n, sample_rate, _sim.derive_seed(_checks.seed("seed", seed), 1000 + i))
         s_total += s
         r_total += r
     return s_total, r_total
@@ -121,8 +121,9 @@ def simulate(sources, distance, duration: float | None = None, n: int | None = N
     if d.ndim > 1 or (d.ndim == 1 and d.size != count):
         raise ValueError(f"distance must be a scalar or have one value per sample ({count}), "
                          f"got shape {d.shape}")
+    seed = _checks.seed("seed", seed)
     ambient_s, ambient_r = render_ambient(sources, count, fs, seed)
-    chain = _sim.SignalChain(sensor._native(), _sim.derive_seed(int(seed), 1))
+    chain = _sim.SignalChain(sensor._native(), _sim.derive_seed(seed, 1))
     s, r = chain.process(ambient_s, ambient_r, d.reshape(-1) if d.ndim else d.reshape(1))
     return Recording(s, r, fs, d)
 
@@ -149,9 +150,9 @@ class _Leveller:
         self.sensor = SensorModel() if sensor is None else sensor
         fs = self.sensor.sample_rate
         self.n = _samples(duration, None, fs)
-        self.seed = int(seed)
+        self.seed = seed = _checks.seed("seed", seed)
         _, self.base = render_ambient(base, self.n, fs, seed)
-        _, self.stim = render_ambient([stimulus], self.n, fs, _sim.derive_seed(int(seed), 77))
+        _, self.stim = render_ambient([stimulus], self.n, fs, _sim.derive_seed(seed, 77))
         self.quiet = self._measure(self.base)
 
     def _measure(self, ambient) -> float:

@@ -67,7 +67,7 @@ class Source:
         """``n`` samples of pressure [Pa] at ``sample_rate`` [Hz] for ``seed``."""
         n = _checks.positive_int("n", n, minimum=0)
         fs = _checks.positive_float("sample_rate", sample_rate)
-        return self.gain * self._render(n, fs, int(seed))
+        return self.gain * self._render(n, fs, _checks.seed("seed", seed))
 
     def scaled(self, gain: float) -> "Source":
         """This source with its pressure multiplied by ``gain``."""
@@ -265,6 +265,7 @@ class WavSource(Source):
 
 def render_pair(source: Source, n: int, sample_rate: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """The source as heard by the sensing and by the reference microphone [Pa]."""
+    seed = _checks.seed("seed", seed)
     s = source.render(n, sample_rate, _sim.derive_seed(seed, 11))
     if source.coherent:
         return s, s

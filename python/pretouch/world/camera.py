@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import _checks
 from .._core import world as _w
 from ..perception import save_pcd
 
@@ -106,9 +107,7 @@ class KinectCamera:
 
     def capture(self, world: "_w.World", pose: np.ndarray, seed: int) -> DepthFrame:
         """Renders one frame from ``pose`` (optical frame -> world, (4, 4)) with noise seed ``seed``."""
-        if not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-        pts, status, labels = self._camera.capture(world, pose, int(seed))
+        pts, status, labels = self._camera.capture(world, pose, _checks.seed("seed", seed))
         return DepthFrame(pts, status, labels, np.array(pose, dtype=float))
 
 

@@ -52,6 +52,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from .. import _checks
 from .._core import world as _w
 from ..errors import SceneError
 from .materials import PRESETS, Material, material, material_from_table
@@ -529,7 +530,7 @@ def random_scene(seed: int, n_objects: int = 5, kinds: Sequence[str] | None = No
     x0, x1, y0, y1 = region
     if not (x1 > x0 and y1 > y0):
         raise ValueError(f"region must be (x_min, x_max, y_min, y_max) with max > min, got {region}")
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(_checks.seed("seed", seed))
     scene = Scene(**scene_kwargs)
     # The whole bounding circle on the table, not only the centre (Scene.validate).
     tx0 = scene.table_center[0] - scene.table_size[0] / 2

@@ -50,7 +50,7 @@ STOP_REASONS = ("seashell", "beam", "pressure", "force_limit", "position_limit",
 
 def _rng(seed: int, *stream: int) -> np.random.Generator:
     """Independent, reproducible streams per (seed, sensor, ...)."""
-    return np.random.default_rng([int(seed), *stream])
+    return np.random.default_rng([_checks.seed("seed", seed), *stream])
 
 
 def _unit(name: str, v) -> np.ndarray:
@@ -265,7 +265,7 @@ class SimChainModel:
         material = sim.Material("facing", float(np.median(absorption)) if absorption.size else 0.0)
         d = np.where(np.isfinite(distance), np.maximum(distance, 5e-5), np.inf)
         rec = sim.simulate([sim.QuietRoom(), sim.BandLimitedNoise(psd=self.stimulus_psd)], d, n=d.size,
-                           sensor=self.sensor.with_material(material), seed=int(seed))
+                           sensor=self.sensor.with_material(material), seed=_checks.seed("seed", seed))
         r = rec.readings(self.config)
         n_block = self.samples_per_reading
         block = np.array([np.mean(d[k * n_block:(k + 1) * n_block]) for k in range(len(r))])
