@@ -356,3 +356,42 @@ def test_reproduce_seed_out_of_range_is_refused_before_any_work(tmp_path, seed):
     with pytest.raises(ValueError, match="seed must be an integer"):
         run_all(tmp_path / "run", n_readings=2, only=["fig37"], seed=seed, progress=lambda m: None)
     assert not (tmp_path / "run").exists()
+
+
+# --- WAV headers ------------------------------------------------------------------------
+
+def _wav_bytes(tag=1, channels=2, rate=44100, block_align=4, bits=16, data=b"\0" * 16, fmt_size=16):
+    import struct
+    fmt = struct.pack("<HHIIHH", tag, channels, rate, rate * block_align, block_align, bits)[:fmt_size]
+    body = b"WAVE" + b"fmt " + struct.pack("<I", len(fmt)) + fmt + b"data" + struct.pack("<I", len(data)) + data
+    return b"RIFF" + struct.pack("<I", len(body)) + body
+
+
+@pytest.mark.parametrize("header, field", [
+    ({"bits": 0, "block_align": 0}, "fmt.bits_per_sample"),   # was a ZeroDivisionError
+    ({"bits": 12, "block_align": 4}, "fmt.bits_per_sample"),
+    ({"channels": 0, "block_align": 0}, "fmt.channels"),
+    ({"rate": 0}, "fmt.sample_rate"),
+    ({"block_align": 3}, "fmt.block_align"),
+    ({"tag": 2}, "fmt.format_tag"),
+    ({"fmt_size": 10}, "fmt chunk size"),
+])
+def test_wav_with_a_malformed_header_is_a_wav_error_naming_the_field(tmp_path, header, field):
+    from pretouch.errors import WavError
+    from pretouch.io import read_wav
+    path = tmp_path / "bad.wav"
+    path.write_bytes(_wav_bytes(**header))
+    with pytest.raises(WavError, match=field.replace(".", r"\.")):
+        read_wav(path)
+
+
+def test_wav_without_a_data_chunk_or_as_a_directory_is_a_wav_error(tmp_path):
+    from pretouch.errors import WavError
+    from pretouch.io import read_wav
+    path = tmp_path / "nodata.wav"
+    path.write_bytes(_wav_bytes()[:-24])  # cut the data chunk off
+    with pytest.raises(WavError, match="data chunk"):
+        read_wav(path)
+    (tmp_path / "dir.wav").mkdir()
+    with pytest.raises(WavError, match="directory"):
+        read_wav(tmp_path / "dir.wav")
