@@ -91,3 +91,119 @@ def test_cli_reproduce_calibrate(tmp_path, rng):
     model = tmp_path / "m.json"
     assert main(["reproduce", "calibrate", "--csv", str(tmp_path / "r.csv"), "--model", str(model)]) == 0
     assert SensorCalibration.load(model).kind == "linear"
+
+
+# --- Runs: atomic files, the manifest, resuming, refusing mixed runs ----------------------
+
+def _quiet(_message):
+    pass
+
+
+def test_reproduce_readings_1_is_refused_not_written_as_nan(tmp_path):
+    with pytest.raises(ValueError, match="n_readings must be >= 2"):
+        run_all(tmp_path, n_readings=1, only=["fig38"], progress=_quiet)
+    assert not (tmp_path / "report.md").exists()
+
+
+def test_report_writes_n_a_with_a_reason_instead_of_nan(tmp_path):
+    from pretouch.experiments.common import write_json
+    from pretouch.experiments.report import NA_REASON, write_report
+    from pretouch.runs import RunManifest
+    m = RunManifest.open(tmp_path, "reproduce ch3", 0, {"n_readings": 2})
+    with m.piece("fig36"):
+        # A grid whose thesis cell (N = 2048, NFFT = 1024) was not computed.
+        best = {"n": 512, "nfft": 512, "reading_rate_hz": 86.1, "cnr": 3.0, "fom": 27.8}
+        write_json(tmp_path / "fig36.json", {"none": {"best": best, "thesis_cell": None}})
+    text = write_report(tmp_path).read_text()
+    assert "| 27.8 | n/a |" in text and NA_REASON in text
+    assert "nan" not in text.replace(NA_REASON, "")
+
+
+def test_run_writes_a_manifest_last_and_every_file_whole(tmp_path):
+    run_all(tmp_path, n_readings=2, seed=4, only=["fig37", "fig39"], progress=_quiet)
+    m = json.loads((tmp_path / "manifest.json").read_text())
+    import pretouch
+    assert m["seed"] == 4 and m["parameters"] == {"n_readings": 2} and m["version"] == pretouch.__version__
+    assert m["started"] <= m["finished"] and set(m["pieces"]) == {"fig37", "fig39"}
+    assert "fig37_spectra.png" in m["pieces"]["fig37"]["outputs"]
+    # The manifest is the last file written; no temporary file is left behind.
+    newest = max(tmp_path.iterdir(), key=lambda p: p.stat().st_mtime_ns)
+    assert newest.name == "manifest.json"
+    assert not [p.name for p in tmp_path.iterdir() if p.name.startswith(".")]
+    for name in ("fig37.json", "fig39.json"):
+        assert json.loads((tmp_path / name).read_text())["run"]["seed"] == 4
+
+
+def test_an_interrupted_write_leaves_the_old_file(tmp_path, monkeypatch):
+    import os
+
+    from pretouch import runs
+    target = tmp_path / "a.json"
+    runs.atomic_write_json(target, {"v": 1})
+
+    def interrupted(src, dst):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(runs.os, "replace", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        runs.atomic_write_json(target, {"v": 2})
+    monkeypatch.setattr(runs.os, "replace", os.replace)
+    assert json.loads(target.read_text()) == {"v": 1}
+    assert [p.name for p in tmp_path.iterdir()] == ["a.json"]
+
+
+def test_an_interrupted_run_resumes_skipping_finished_pieces(tmp_path):
+    lines = []
+
+    def interrupt_at_fig39(message):
+        lines.append(message)
+        if message.startswith("== [2/2] fig39"):
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_all(tmp_path, n_readings=2, only=["fig37", "fig39"], progress=interrupt_at_fig39)
+    m = json.loads((tmp_path / "manifest.json").read_text())
+    assert m["finished"] is None and set(m["pieces"]) == {"fig37"}  # marked incomplete
+    before = (tmp_path / "fig37_spectra.png").stat().st_mtime_ns
+    lines.clear()
+    run_all(tmp_path, n_readings=2, only=["fig37", "fig39"], progress=lines.append)
+    assert any("fig37: finished earlier in this run, skipped" in m for m in lines)
+    assert (tmp_path / "fig37_spectra.png").stat().st_mtime_ns == before
+    assert json.loads((tmp_path / "manifest.json").read_text())["finished"]
+    assert "Fig. 3.9" in (tmp_path / "report.md").read_text()
+
+
+def test_a_rerun_with_another_seed_is_refused_naming_the_manifest(tmp_path):
+    from pretouch.errors import InputError
+    run_all(tmp_path, n_readings=2, seed=1, only=["fig37"], progress=_quiet)
+    with pytest.raises(InputError, match=r"manifest\.json: the folder holds a run .* seed 1"):
+        run_all(tmp_path, n_readings=2, seed=2, only=["fig37"], progress=_quiet)
+    run_all(tmp_path, n_readings=2, seed=2, only=["fig37"], progress=_quiet, fresh=True)
+    assert json.loads((tmp_path / "fig37.json").read_text())["run"]["seed"] == 2
+
+
+def test_the_report_refuses_a_mixed_or_incomplete_run_naming_the_file(tmp_path):
+    from pretouch.errors import InputError
+    from pretouch.experiments.report import write_report
+    with pytest.raises(InputError, match=r"manifest\.json: missing"):
+        write_report(tmp_path)  # no run at all
+    run_all(tmp_path, n_readings=2, seed=1, only=["fig37", "fig39"], progress=_quiet)
+    data = json.loads((tmp_path / "fig39.json").read_text())
+    data["run"]["seed"] = 7  # another run's result dropped into the folder
+    (tmp_path / "fig39.json").write_text(json.dumps(data))
+    with pytest.raises(InputError, match=r"fig39\.json: from another run \(seed 7"):
+        write_report(tmp_path)
+    (tmp_path / "fig39_materials.png").unlink()
+    with pytest.raises(InputError, match=r"fig39_materials\.png: missing"):
+        write_report(tmp_path)
+
+
+def test_a_truncated_json_fails_at_once_naming_the_file(tmp_path):
+    from pretouch.errors import InputError
+    run_all(tmp_path, n_readings=2, only=["fig37"], progress=_quiet)
+    text = (tmp_path / "fig37.json").read_text()
+    (tmp_path / "fig37.json").write_text(text[: len(text) // 2])
+    lines = []
+    with pytest.raises(InputError, match=r"fig37\.json: not valid JSON"):
+        run_all(tmp_path, n_readings=2, only=["fig37", "fig39"], progress=lines.append)
+    assert not lines  # refused before any experiment started

@@ -14,33 +14,60 @@
 
 from __future__ import annotations
 
-import time
+from pathlib import Path
 
-from .. import _checks
+from .. import _checks, runs
 from .calibration import SensorCalibration, fit_sensor_model, load_readings_csv, save_readings_csv
 from .common import Progress
 
 #: Largest seed of a chapter 3 run (see :func:`run_all`).
 MAX_RUN_SEED = 2**32 - 1
 
-__all__ = ["SensorCalibration", "fit_sensor_model", "load_readings_csv", "run_all",
+__all__ = ["PIECES", "SensorCalibration", "fit_sensor_model", "load_readings_csv", "run_all",
            "save_readings_csv"]
 
 
+#: The pieces of a chapter 3 run, in order, and the JSON result each writes.
+PIECES = ("fig37", "fig38", "fig39", "table31", "fig36", "adaptive")
+
+
 def run_all(output, n_readings: int = 1000, workers: int = 2, seed: int = 0, progress=None,
-            only=None) -> dict:
-    """Runs every chapter 3 experiment into ``output`` and writes report.md.
+            only=None, fresh: bool = False) -> dict:
+    """Runs the chapter 3 experiments into ``output`` and writes report.md.
+
+    Every file is written atomically, and ``output/manifest.json`` (see
+    :class:`pretouch.runs.RunManifest`) records the seed, the parameters, the version,
+    each finished experiment with its files, and, written last, the end time. Run again
+    with the same seed and ``n_readings`` into the same folder, it resumes: finished
+    experiments are skipped. Other values into that folder are refused (InputError naming
+    the manifest) unless ``fresh``.
 
     Parameters
     ----------
+    output : str or Path
+        The run's folder (created).
     n_readings : int
-        Readings per distance (the thesis: 1000); the FOM grid scales its recording
-        length with it.
-    only : iterable of str, optional
-        Names among "fig36", "fig37", "fig38", "fig39", "table31", "adaptive".
+        Readings per distance, >= 2 (the thesis: 1000; a spread needs two); the FOM grid
+        scales its recording length with it.
+    workers : int
+        Threads; the results do not depend on it.
     seed : int
         In [0, 2**32 - 1]: each experiment derives its recordings' seeds from it
         (``seed * 1000 + i``), which must stay distinct and inside 64 bits.
+    only : iterable of str, optional
+        Names among "fig36", "fig37", "fig38", "fig39", "table31", "adaptive".
+    fresh : bool
+        Start over in a folder that holds another (or the same) run.
+
+    Returns
+    -------
+    dict name -> the experiment's result (read back from its JSON when skipped)
+
+    Raises
+    ------
+    InputError
+        Bad parameters, a folder holding another run, or a damaged result file (named)
+        found before any work starts.
     """
     from . import adaptive, fig36_fom_grid, fig37_spectra, fig38_distance, fig39_materials, table31_stimulus
     from .report import write_report
@@ -48,6 +75,11 @@ def run_all(output, n_readings: int = 1000, workers: int = 2, seed: int = 0, pro
     seed = _checks.seed("seed", seed)
     if seed > MAX_RUN_SEED:
         raise ValueError(f"seed must be an integer in [0, 2**32 - 1] for the experiments, got {seed}")
+    n_readings = _checks.positive_int("n_readings", n_readings, minimum=2)
+    workers = _checks.positive_int("workers", workers)
+    unknown = set(only or ()) - set(PIECES)
+    if unknown:
+        raise ValueError(f"only must name experiments among {sorted(PIECES)}, got {sorted(unknown)}")
     progress = progress or Progress()
     steps = {
         "fig37": lambda: fig37_spectra.run(output, seed=seed + 11, progress=progress),
@@ -58,16 +90,23 @@ def run_all(output, n_readings: int = 1000, workers: int = 2, seed: int = 0, pro
                                             seed=seed + 7, progress=progress, workers=workers),
         "adaptive": lambda: adaptive.run(output, seed=seed + 19, progress=progress),
     }
-    chosen = list(steps) if only is None else [s for s in steps if s in set(only)]
-    unknown = set(only or ()) - set(steps)
-    if unknown:
-        raise ValueError(f"only must name experiments among {sorted(steps)}, got {sorted(unknown)}")
-    results, timings = {}, {}
+    chosen = list(PIECES) if only is None else [s for s in PIECES if s in set(only)]
+    out = Path(output)
+    # A damaged result fails now, naming the file, not after hours of computing.
+    for name in PIECES:
+        if (out / f"{name}.json").exists():
+            runs.read_json(out / f"{name}.json")
+    manifest = runs.RunManifest.open(out, "reproduce ch3", seed, {"n_readings": n_readings}, fresh=fresh)
+    results = {}
     for i, name in enumerate(chosen):
+        if manifest.complete(name):
+            progress(f"== [{i + 1}/{len(chosen)}] {name}: finished earlier in this run, skipped")
+            results[name] = runs.read_json(out / f"{name}.json")
+            continue
         progress(f"== [{i + 1}/{len(chosen)}] {name}")
-        t = time.perf_counter()
-        results[name] = steps[name]()
-        timings[name] = time.perf_counter() - t
-    path = write_report(output, timings)
+        with manifest.piece(name):
+            results[name] = steps[name]()
+    path = write_report(out)
+    manifest.finish()
     progress(f"report: {path}")
     return results

@@ -26,7 +26,7 @@ from .._core import sim as _sim
 from ..dsp import SeashellEstimator
 from ..sim import MachineBursts, SensorModel, render_ambient
 from ..sim import calibrate_stimulus
-from .common import Progress, band_limited_stimulus, ensure_dir, pyplot, room, write_csv, write_json
+from .common import band_limited_stimulus, ensure_dir, Progress, pyplot, room, savefig, write_csv, write_json
 
 
 @dataclass
@@ -163,7 +163,7 @@ def run(output, phase_seconds: float = 10.0, target_snr_db: float = 10.0, distan
     a2.legend(fontsize=7, loc="upper left")
     fig.suptitle("Adaptive band-limited stimulus (thesis 3.4.3), quiet / loud / quiet", fontsize=10)
     fig.tight_layout()
-    fig.savefig(out / "adaptive_stimulus.png", dpi=120)
+    savefig(fig, out / "adaptive_stimulus.png", dpi=120)
     plt.close(fig)
     progress(f"Adaptive: SNR quiet {result['snr_adaptive_quiet_db']:.1f}, loud {result['snr_adaptive_loud_db']:.1f} dB; "
              f"power {result['stimulus_power_adaptive_vs_fixed']:.2f} of the fixed stimulus")

@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from .. import _checks
+from .. import _checks, runs
 
 FORMAT = "pretouch.sensor_model/1"
 
@@ -101,8 +101,7 @@ class SensorCalibration:
 
     def save(self, path) -> None:
         """Writes the model as JSON."""
-        with open(path, "w") as f:
-            json.dump(self.to_dict(), f, indent=2)
+        runs.atomic_write_json(path, self.to_dict())
 
     @classmethod
     def load(cls, path) -> "SensorCalibration":
@@ -227,7 +226,7 @@ def load_readings_csv(path, distance_unit: str = "m"):
 
 def save_readings_csv(path, distances, frequencies) -> None:
     """Writes readings as ``distance_m,frequency_hz`` (the format :func:`load_readings_csv` reads)."""
-    with open(path, "w", newline="") as fh:
+    with runs.atomic_path(path) as tmp, open(tmp, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["distance_m", "frequency_hz"])
         for h, fr in zip(np.asarray(distances, float), np.asarray(frequencies, float)):

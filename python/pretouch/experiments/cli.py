@@ -11,7 +11,7 @@ def _reproduce(args) -> int:
 
     if args.target == "ch3":
         run_all(args.output, n_readings=args.readings, workers=args.workers, seed=args.seed,
-                only=args.only)
+                only=args.only, fresh=args.fresh)
         return 0
     from .calibration import fit_sensor_model, load_readings_csv
 
@@ -39,6 +39,9 @@ def add_reproduce_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=2, help="threads")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--only", nargs="*", help="fig36 fig37 fig38 fig39 table31 adaptive")
+    p.add_argument("--fresh", action="store_true",
+                   help="start over in a folder that holds a run (by default a rerun with the same "
+                        "seed and readings resumes it, skipping finished experiments)")
     p.add_argument("--csv", help="readings CSV with distance and frequency columns (calibrate)")
     p.add_argument("--distance-unit", choices=["m", "mm"], default="m")
     p.add_argument("--kind", choices=["linear", "monotone"], default="linear")

@@ -1,20 +1,19 @@
 """Shared pieces of the chapter 3 experiments: stimulus conditions, parallel collection of
-readings at many distances, progress, output files."""
+readings at many distances, output files (atomic, see :mod:`pretouch.runs`)."""
 
 from __future__ import annotations
 
 import csv
-import json
 import os
-import sys
-import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from .. import runs
 from ..dsp import SeashellConfig
+from ..progress import Progress  # noqa: F401  (re-exported: it lived here)
 from ..sim import (BandLimitedNoise, QuietRoom, SensorModel, WavSource, WhiteNoise,
                    calibrate_stimulus, simulate)
 
@@ -131,24 +130,6 @@ def collect(sources, distances, n_readings: int, sensor: SensorModel,
         return dict(pool.map(one, enumerate(distances)))
 
 
-class Progress:
-    """Prints timestamped progress lines to stderr (or calls ``sink``)."""
-
-    def __init__(self, sink=None, quiet: bool = False):
-        self.t0 = time.perf_counter()
-        self.sink = sink
-        self.quiet = quiet
-
-    def __call__(self, message: str) -> None:
-        if self.quiet:
-            return
-        line = f"[{time.perf_counter() - self.t0:7.1f} s] {message}"
-        if self.sink:
-            self.sink(line)
-        else:
-            print(line, file=sys.stderr, flush=True)
-
-
 def ensure_dir(path) -> Path:
     p = Path(path)
     p.mkdir(parents=True, exist_ok=True)
@@ -156,8 +137,12 @@ def ensure_dir(path) -> Path:
 
 
 def write_json(path, data) -> None:
-    with open(path, "w") as f:
-        json.dump(data, f, indent=2, default=_json_default)
+    """Writes a result as JSON, atomically; inside a run piece it carries the run's stamp
+    (seed and parameters) under "run", which the report checks."""
+    stamp = runs.current_stamp()
+    if stamp is not None and isinstance(data, dict):
+        data = {**data, "run": stamp}
+    runs.atomic_write_json(path, data, default=_json_default)
 
 
 def _json_default(x):
@@ -171,10 +156,17 @@ def _json_default(x):
 
 
 def write_csv(path, header, rows) -> None:
-    with open(path, "w", newline="") as f:
+    """Writes a CSV file atomically."""
+    with runs.atomic_path(path) as tmp, open(tmp, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(header)
         w.writerows(rows)
+
+
+def savefig(fig, path, **kwargs) -> None:
+    """``fig.savefig`` atomically (the format follows ``path``'s suffix)."""
+    with runs.atomic_path(path) as tmp:
+        fig.savefig(tmp, format=Path(path).suffix.lstrip(".") or None, **kwargs)
 
 
 def pyplot():

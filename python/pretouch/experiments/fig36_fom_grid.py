@@ -13,7 +13,8 @@ import numpy as np
 
 from ..dsp import SeashellConfig, cnr, fom
 from ..sim import SensorModel
-from .common import DISTANCES, Progress, collect, conditions, ensure_dir, pyplot, write_csv, write_json
+from .common import (DISTANCES, collect, conditions, ensure_dir, Progress, pyplot,
+                     savefig, write_csv, write_json)
 
 N_VALUES = (512, 1024, 2048, 4096, 8192)
 NFFT_VALUES = (256, 512, 1024, 2048, 4096)
@@ -80,7 +81,7 @@ def _run_one(output, seconds_per_distance, seed, sensor, condition, progress, wo
     ax.set_title(f"Fig. 3.6 (simulated, {condition}): FOM = sqrt(F) x CNR", fontsize=9)
     fig.colorbar(im, ax=ax, label="FOM")
     fig.tight_layout()
-    fig.savefig(out / f"fig36_fom_grid_{condition}.png", dpi=120)
+    savefig(fig, out / f"fig36_fom_grid_{condition}.png", dpi=120)
     plt.close(fig)
     progress(f"Fig 3.6 ({condition}): best N={best[0]}, NFFT={best[1]}, FOM {best[4]:.1f} (thesis 2048/1024, ~11)")
     return result

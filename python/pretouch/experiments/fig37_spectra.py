@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..sim import SensorModel, simulate
-from .common import Progress, conditions, ensure_dir, pyplot, write_csv, write_json
+from .common import conditions, ensure_dir, Progress, pyplot, savefig, write_csv, write_json
 
 
 def run(output, distance: float = 6e-3, seed: int = 11, sensor: SensorModel | None = None,
@@ -41,7 +41,7 @@ def run(output, distance: float = 6e-3, seed: int = 11, sensor: SensorModel | No
     axes[1][1].legend(fontsize=8)
     fig.suptitle(f"Fig. 3.7 (simulated): one reading, object at {distance * 1e3:.0f} mm", fontsize=10)
     fig.tight_layout()
-    fig.savefig(out / "fig37_spectra.png", dpi=120)
+    savefig(fig, out / "fig37_spectra.png", dpi=120)
     plt.close(fig)
     progress(f"Fig 3.7: reading {r.frequency[-1]:.0f} Hz at {distance * 1e3:.0f} mm (thesis example ~10,500 Hz)")
     return result

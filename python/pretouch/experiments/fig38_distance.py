@@ -8,7 +8,8 @@ import numpy as np
 
 from ..sim import SensorModel
 from .calibration import fit_sensor_model, save_readings_csv
-from .common import DISTANCES, Progress, collect, conditions, ensure_dir, pyplot, readings_table, write_json
+from .common import (DISTANCES, collect, conditions, ensure_dir, Progress, pyplot,
+                     readings_table, savefig, write_json)
 
 THESIS = {"threshold_hz": 9500.0, "saturation_mm": 6.0, "far_frequency_hz": (10500.0, 11000.0)}
 
@@ -75,7 +76,7 @@ def run(output, n_readings: int = 1000, seed: int = 3, sensor: SensorModel | Non
     ax.set_title(f"Fig. 3.8 (simulated): {n_readings} readings per distance")
     ax.legend(fontsize=8, loc="lower right")
     fig.tight_layout()
-    fig.savefig(out / "fig38_distance.png", dpi=120)
+    savefig(fig, out / "fig38_distance.png", dpi=120)
     plt.close(fig)
     progress(f"Fig 3.8: threshold {linear.threshold:.0f} Hz (thesis 9500), below min at 4 mm: "
              f"{linear.threshold_below_check_minimum}")

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..sim import MATERIALS, SensorModel
-from .common import Progress, collect, conditions, ensure_dir, pyplot, write_csv, write_json
+from .common import collect, conditions, ensure_dir, Progress, pyplot, savefig, write_csv, write_json
 
 ORDER = ("glass", "plastic", "metal foil", "paper", "wood", "cloth", "foam")
 POROUS = ("cloth", "foam")
@@ -45,7 +45,7 @@ def run(output, n_readings: int = 1000, distance: float = 2e-3, seed: int = 13,
     ax.set_ylabel("reading [Hz]")
     ax.set_title(f"Fig. 3.9 (simulated): {n_readings} readings at {distance * 1e3:.0f} mm")
     fig.tight_layout()
-    fig.savefig(out / "fig39_materials.png", dpi=120)
+    savefig(fig, out / "fig39_materials.png", dpi=120)
     plt.close(fig)
     progress(f"Fig 3.9: porous noisier: {result['porous_noisier']}")
     return result

@@ -1,15 +1,48 @@
 """The chapter 3 report: a Markdown page with each of our numbers beside the thesis's,
-written from the experiments' JSON results."""
+written from the experiments' JSON results.
+
+The report is built from one run only: the folder's manifest (:mod:`pretouch.runs`) says
+which experiments finished, and each one's JSON must carry that run's stamp (seed and
+parameters). A missing or damaged manifest, a missing or truncated result, or a result
+from another run is an InputError naming the file, never a report that mixes runs.
+A number that cannot be computed is written "n/a" with the reason, never "nan".
+"""
 
 from __future__ import annotations
 
-import json
+import re
 from pathlib import Path
 
+from .. import runs
+from ..errors import InputError
 
-def _load(out: Path, name: str):
-    p = out / name
-    return json.loads(p.read_text()) if p.is_file() else None
+#: What "n/a" in a report means.
+NA_REASON = "n/a: not computable from this run (too few readings for a spread or a fit)"
+
+
+class _Results:
+    """The run's verified results: name -> data, or None when the piece did not run."""
+
+    def __init__(self, out: Path):
+        self.manifest = runs.RunManifest.load(out)
+        self.data = {}
+        for name, entry in self.manifest.pieces.items():
+            for f in entry["outputs"]:
+                if not (out / f).is_file():
+                    raise InputError(f"{out / f}: missing, but the manifest lists it as an output of {name}; "
+                                     "the run is incomplete: rerun it to resume")
+            data = runs.read_json(out / f"{name}.json")
+            self.manifest.check_result(f"{name}.json", data)
+            self.data[f"{name}.json"] = data
+
+    def __call__(self, name: str):
+        return self.data.get(name)
+
+
+def _no_nan(text: str) -> tuple[str, bool]:
+    """Replaces the words nan / inf that f-strings write for non-finite numbers."""
+    fixed, n = re.subn(r"(?<![\w.])-?(nan|inf)(?![\w])", "n/a", text)
+    return fixed, n > 0
 
 
 def _yes(b) -> str:
@@ -17,14 +50,30 @@ def _yes(b) -> str:
 
 
 def write_report(output, timings: dict | None = None) -> Path:
-    """Writes ``report.md`` in ``output`` from the results found there; returns its path."""
+    """Writes ``report.md`` in ``output`` from the run found there; returns its path.
+
+    ``timings`` (name -> seconds) defaults to the durations in the manifest.
+
+    Raises
+    ------
+    InputError
+        No manifest, a result missing, damaged or from another run (the file named).
+    """
     out = Path(output)
+    _load_run = _Results(out)
+    if timings is None:
+        timings = {k: v["seconds"] for k, v in _load_run.manifest.pieces.items()}
+
+    def _load(_out, name):
+        return _load_run(name)
+
     lines = ["# Thesis chapter 3 reproduced in simulation", "",
              "Every number comes from the simulated sensor (`pretouch.sim`, constants in "
              "docs/simulator.md) read by the project's DSP (`pretouch.dsp`). Where a finding "
              "does not reproduce, it says so.", ""]
     f36 = _load(out, "fig36.json")
     if f36:
+        f36 = {k: v for k, v in f36.items() if k != "run"}  # one entry per ambient condition
         lines += ["## Fig. 3.6: FOM grid search", "",
                   "| ambient | best N | best NFFT | F [Hz] | CNR | FOM | FOM at N=2048, NFFT=1024 | thesis |",
                   "|---|---|---|---|---|---|---|---|"]
@@ -130,6 +179,12 @@ def write_report(output, timings: dict | None = None) -> Path:
     if timings:
         lines += ["## Run times", "", "| experiment | seconds |", "|---|---|"]
         lines += [f"| {k} | {v:.1f} |" for k, v in timings.items()]
+    m = _load_run.manifest
+    lines += ["", f"Run: seed {m.seed}, parameters {m.parameters}, pretouch {m.version}, started {m.started} "
+              "(`manifest.json`)."]
+    text, had_na = _no_nan("\n".join(lines) + "\n")
+    if had_na:
+        text += f"\n{NA_REASON}\n"
     path = out / "report.md"
-    path.write_text("\n".join(lines) + "\n")
+    runs.atomic_write_text(path, text)
     return path

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..dsp import cnr
 from ..sim import SensorModel
-from .common import (DISTANCES, TABLE31, Progress, collect, conditions, ensure_dir, pyplot,
+from .common import (DISTANCES, TABLE31, Progress, collect, conditions, ensure_dir, pyplot, savefig,
                      readings_table, write_csv, write_json)
 
 
@@ -95,7 +95,7 @@ def _figures(out, conds, data, sensor, seed):
     ax.set_title("Fig. 3.11 (simulated): subtracted spectrum at 10 mm")
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(out / "fig311_spectra.png", dpi=120)
+    savefig(fig, out / "fig311_spectra.png", dpi=120)
     plt.close(fig)
     keys = [k for k in ("none", "band_1.5") if k in data]
     fig, axes = plt.subplots(1, len(keys), figsize=(10, 4), sharey=True, squeeze=False)
@@ -109,5 +109,5 @@ def _figures(out, conds, data, sensor, seed):
         ax.set_xlabel("distance [mm]")
     axes[0][0].set_ylabel("reading [Hz]")
     fig.tight_layout()
-    fig.savefig(out / "fig312_models.png", dpi=120)
+    savefig(fig, out / "fig312_models.png", dpi=120)
     plt.close(fig)
