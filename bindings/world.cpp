@@ -262,6 +262,9 @@ void pybind_world(py::module_& m) {
             w.commit();
             {
               py::gil_scoped_release release;
+              // One query for the whole batch: a set_pose from another thread is refused
+              // until it ends, so every ray sees the same scene.
+              const pretouch::ReadScope scope = w.read_scope();
               for (py::ssize_t i = 0; i < n; ++i) {
                 const RayHit h = w.cast(Eigen::Map<const Eigen::Vector3d>(o.data() + 3 * i),
                                         Eigen::Map<const Eigen::Vector3d>(d.data() + 3 * i), max_distance);

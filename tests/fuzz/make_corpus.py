@@ -69,6 +69,11 @@ def main() -> None:
     (scene / "gable.toml").write_text('[[objects]]\nkind = "gable_box"\nsize = [0.1, 0.07, 0.15]\n'
                                       'gable_height = 0.03\nposition = [0.1, 0.1]\nmass = 0.3\n')
 
+    # Inputs the fuzzers once failed on, kept as seeds.
+    (scene / "regression_material_list.toml").write_text(
+        '[[objects]]\nmaterial = []\nkind = "gable_box"\nsize = [0.1, 0.07, 0.15]\ngable_height = 0.03\n'
+        'position = [0.1, 0.1]\nmass = 0.3\n')
+
     cli = HERE / "cli"
     cli.mkdir(parents=True, exist_ok=True)
     (cli / "argv.txt").write_text("\n".join([

@@ -395,3 +395,10 @@ def test_wav_without_a_data_chunk_or_as_a_directory_is_a_wav_error(tmp_path):
     (tmp_path / "dir.wav").mkdir()
     with pytest.raises(WavError, match="directory"):
         read_wav(tmp_path / "dir.wav")
+
+
+def test_scene_material_that_is_not_a_name_is_a_scene_error():
+    # Found by the scene fuzz target: a list was looked up in a dict (TypeError).
+    from pretouch.world import SceneError, parse_scene
+    with pytest.raises(SceneError, match=r"objects\[0\]\.material: must be a material name"):
+        parse_scene(_scene(objects=[dict(_BOX, material=[])]))

@@ -117,6 +117,8 @@ class Scene:
         return np.asarray(_w.look_at(self.camera_eye, self.camera_target))
 
     def material(self, name: str, where: str) -> Material:
+        if not isinstance(name, str):
+            raise SceneError(f"{where}: must be a material name, got {name!r}")
         if name in self.materials:
             return material_from_table(name, self.materials[name], f"materials.{name}")
         if name in PRESETS:
@@ -273,6 +275,8 @@ def _build_spec(scene: Scene, e: ObjectEntry, where: str) -> ObjectSpec:
         if e.kind in LIBRARY:
             spec = library_object(e.kind, _number(p, "scale", where, 1.0, positive=True))
         else:
+            if not isinstance(p.get("material", "diffuse"), str):
+                raise SceneError(f"{where}.material: must be a material name, got {p['material']!r}")
             mat = scene.material(p.get("material", "diffuse"), f"{where}.material")
             spec = ObjectSpec(e.kind, mass=0.2)
             big = MAX_OBJECT_SIZE
