@@ -71,3 +71,47 @@ bench: build
 
 clean:
 	rm -rf build out
+
+# --- Reliability: fuzzing and sanitizers (README "Fuzzing and sanitizers") ---------------
+.PHONY: fuzz sanitize sanitize-cpp sanitize-python
+FUZZ_EXAMPLES ?= 2000
+SANITIZE_DIR := build/sanitize
+SANITIZE_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g
+# The ASan runtime must be the first library of the (uninstrumented) Python process.
+# libstdc++ too: the ASan runtime must find __cxa_throw at start-up (python does not load it).
+ASAN_RUNTIME = $(shell gcc -print-file-name=libasan.so) $(shell gcc -print-file-name=libstdc++.so)
+SANITIZE_ENV = ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+
+# The fuzz targets of tests/fuzz with a large budget and random seeds (make test runs them
+# small and derandomized, through tests/python/test_reliability_fuzz.py).
+fuzz: build
+	@$(PY) -c 'import hypothesis' 2>/dev/null || $(PY) -m pip install -q hypothesis
+	cd tests/fuzz && PRETOUCH_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) PRETOUCH_FUZZ_RANDOM=1 \
+	  $(abspath $(PY)) -m pytest -q -p no:cacheprovider test_fuzz.py
+
+# ASan + UBSan: the core, the tests and the Python module built in build/sanitize (not the
+# editable install), then ctest there and pytest against that module.
+sanitize: sanitize-cpp sanitize-python
+
+sanitize-cpp: venv
+	$(VENV)/bin/cmake -S . -B $(SANITIZE_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_C_FLAGS="$(SANITIZE_FLAGS)" -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS)" \
+	  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+	  -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" \
+	  -DCMAKE_MAKE_PROGRAM=$(abspath $(VENV)/bin/ninja) \
+	  -DPython_EXECUTABLE=$(abspath $(PY)) -Dpybind11_DIR=$$($(PY) -m pybind11 --cmakedir) \
+	  -DPRETOUCH_BUILD_TESTS=ON -DPRETOUCH_BUILD_FIRMWARE=ON
+	$(VENV)/bin/cmake --build $(SANITIZE_DIR) -j2
+	$(SANITIZE_ENV) $(VENV)/bin/ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j2
+
+# The package's Python files beside the sanitized module, in build/sanitize/py; a
+# sitecustomize there takes the editable install's finder out so that `import pretouch`
+# finds this copy.
+sanitize-python: sanitize-cpp
+	@$(PY) -c 'import hypothesis' 2>/dev/null || $(PY) -m pip install -q hypothesis
+	rm -rf $(SANITIZE_DIR)/py && mkdir -p $(SANITIZE_DIR)/py/pretouch
+	for f in $(abspath python/pretouch)/*; do ln -s $$f $(SANITIZE_DIR)/py/pretouch/; done
+	ln -s $(abspath $(SANITIZE_DIR))/bindings/_core*.so $(SANITIZE_DIR)/py/pretouch/
+	cp tests/sanitize_sitecustomize.py $(SANITIZE_DIR)/py/sitecustomize.py
+	PYTHONPATH=$(abspath $(SANITIZE_DIR))/py LD_PRELOAD="$(ASAN_RUNTIME)" $(SANITIZE_ENV) \
+	  PRETOUCH_EXPECT_CORE=$(abspath $(SANITIZE_DIR))/bindings $(PY) -m pytest -q -p no:cacheprovider
