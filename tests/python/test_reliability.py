@@ -101,9 +101,10 @@ def test_world_set_pose_while_another_thread_captures_refuses_or_agrees():
     threads = [threading.Thread(target=capture) for _ in range(3)]
     for t in threads:
         t.start()
-    setter_refused = 0
+    setter_refused, deadline = 0, time.monotonic() + 20.0
     try:
-        for _ in range(200):
+        # Until both sides have met (or 20 s): frames done and a conflict refused.
+        while time.monotonic() < deadline and not (len(frames) >= 3 and setter_refused + len(refused) > 0):
             try:
                 world.set_pose(0, first_pose)  # the same pose: every frame must stay `want`
             except ConcurrentUseError:
@@ -121,7 +122,7 @@ def test_world_set_pose_while_another_thread_captures_refuses_or_agrees():
 # --- Hangs ------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("nfft", [1000003, 2**20 + 7])
-def test_awkward_fft_lengths_plan_in_well_under_a_second(nfft):
+def test_awkward_fft_lengths_plan_in_seconds_not_minutes(nfft):
     x = np.random.default_rng(0).standard_normal(4096)
     t0 = time.perf_counter()
     f, p = welch(x, nperseg=1024, nfft=nfft)
