@@ -129,6 +129,8 @@ and part (n,).)doc")
       .def_readonly("part", &RayHits::part)
       .def("__len__", [](const RayHits& h) { return h.distance.size(); });
 
+  // The coordinate range the world accepts [m] (scene files check against it).
+  m.attr("MAX_COORDINATE") = pretouch::world::kMaxCoordinate;
   m.attr("TABLE") = kTable;
   m.attr("NOTHING") = kNothing;
 
@@ -276,6 +278,9 @@ and part (n,).)doc")
             w.commit();
             {
               py::gil_scoped_release release;
+              // One query for the whole batch: a set_pose from another thread is refused
+              // until it ends, so every ray sees the same scene.
+              const pretouch::ReadScope scope = w.read_scope();
               for (py::ssize_t i = 0; i < n; ++i) {
                 const RayHit h = w.cast(Eigen::Map<const Eigen::Vector3d>(o.data() + 3 * i),
                                         Eigen::Map<const Eigen::Vector3d>(d.data() + 3 * i), max_distance);

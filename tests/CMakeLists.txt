@@ -23,3 +23,7 @@ pretouch_add_gtest(test_world cpp/test_world_mesh.cpp cpp/test_world_camera.cpp
                    cpp/test_world_gripper.cpp cpp/test_world_sensors.cpp)
 pretouch_add_gtest(test_grasping cpp/test_grasping_box.cpp cpp/test_grasping_planner.cpp
                    cpp/test_grasping_stability.cpp)
+# Reliability: busy flags, size and coordinate limits, FFTW planning (no area of its own).
+pretouch_add_gtest(test_reliability cpp/test_reliability.cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(test_reliability PRIVATE Threads::Threads)

@@ -41,6 +41,31 @@ def positive_int(name: str, value, minimum: int = 1) -> int:
     return int(value)
 
 
+#: Largest seed: seeds are unsigned 64-bit integers in the core (xoshiro256**, splitmix64).
+MAX_SEED = 2**64 - 1
+
+
+#: Largest seed of the command line: the firmware co-simulation's generator takes 32 bits
+#: and the chapter 3 runs derive ``seed * 1000 + i``, so every ``--seed`` is 32-bit.
+SEED_MAX_32 = 2**32 - 1
+
+
+def seed(name: str, value, maximum: int = MAX_SEED) -> int:
+    """Return ``value`` as an int seed in [0, maximum], or raise ValueError naming ``name``.
+
+    Integers only (Python or numpy): a float such as 1e23 or 5.5 is refused rather than
+    rounded, and a value outside the range is refused rather than wrapped (2**64 + 5 would
+    otherwise give seed 5's recording).
+    """
+    bound = "2**64 - 1" if maximum == MAX_SEED else str(maximum)
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"{name} must be an integer in [0, {bound}], got {value!r}")
+    value = int(value)
+    if not 0 <= value <= maximum:
+        raise ValueError(f"{name} must be an integer in [0, {bound}], got {value}")
+    return value
+
+
 def real_array(name: str, value, ndim: int | None = None, allow_empty: bool = False,
                finite: bool = True) -> np.ndarray:
     """Return ``value`` as a C-contiguous float64 array after checking dtype and shape."""
@@ -55,15 +80,3 @@ def real_array(name: str, value, ndim: int | None = None, allow_empty: bool = Fa
     if finite and not np.all(np.isfinite(array)):
         raise ValueError(f"{name} must be finite (no NaN or inf)")
     return array
-
-
-#: Largest seed anywhere in pretouch: the C++ core's and the firmware simulator's
-#: generators take 32 bits, so a larger value would silently run another seed.
-SEED_MAX = 2**32 - 1
-
-
-def seed(name: str, value) -> int:
-    """Return ``value`` as an int in [0, SEED_MAX], or raise ValueError naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not 0 <= value <= SEED_MAX:
-        raise ValueError(f"{name} must be an integer in [0, {SEED_MAX}], got {value!r}")
-    return int(value)

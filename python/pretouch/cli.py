@@ -30,7 +30,7 @@ import sys
 import tempfile
 import traceback
 
-from ._checks import SEED_MAX
+from ._checks import SEED_MAX_32 as SEED_MAX
 from .errors import PretouchError
 from .experiments.cli import add_reproduce_parser
 

@@ -90,7 +90,7 @@ def check_arguments(board: str, seconds: float, avr: str, variant: str, seed: in
     if variant == "corrected" and board != "seashell":
         raise ValueError(f"variant: 'corrected' is not available for board {board!r}: only the "
                          "seashell board has a corrected program")
-    _checks.seed("seed", seed)
+    _checks.seed("seed", seed, maximum=_checks.SEED_MAX_32)
 
 
 def read_buffers(path: str | os.PathLike, board: str = "seashell"):
