@@ -8,6 +8,9 @@ find_package(FFTW3 REQUIRED)
 # pcl_io and friends, and configuring then fails on a machine without every VTK module.
 # Disabling the VTK lookup gives VTK-free pcl_* targets (facts.md section 8).
 set(CMAKE_DISABLE_FIND_PACKAGE_VTK TRUE)
+# perception uses exactly these: io (PCD writer, LZF), filters (voxel grid, outlier
+# removal), features (normals), sample_consensus + segmentation (RANSAC plane with normals,
+# Euclidean clusters), kdtree + search (neighbours). No surface: the hull is our own 2-D one.
 find_package(PCL 1.12 REQUIRED COMPONENTS common io kdtree search sample_consensus
              filters features segmentation)
 

@@ -14,6 +14,8 @@ add_library(pretouch_core STATIC
   src/mapping/occupancy_map.cpp
   # perception: PCL clouds and files (chapters 4-5)
   src/perception/cloud_io.cpp
+  src/perception/tabletop.cpp
+  src/perception/shadows.cpp
   # sim: the seashell signal chain (noise, cavity, microphone, amplifier, ADC)
   src/sim/noise.cpp
   src/sim/chain.cpp
@@ -29,7 +31,8 @@ add_library(pretouch::core ALIAS pretouch_core)
 target_include_directories(pretouch_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(pretouch_core
   PUBLIC Eigen3::Eigen
-  PRIVATE FFTW3::fftw3 pcl_common pcl_io pretouch_octomap embree)
+  PRIVATE FFTW3::fftw3 pcl_common pcl_io pcl_filters pcl_features pcl_segmentation
+          pcl_sample_consensus pcl_search pcl_kdtree pretouch_octomap embree)
 # PCL 1.13 is compiled as C++14. In C++17 Eigen switches to over-aligned operator new,
 # so objects allocated in our code and freed in PCL's (or the reverse) would use
 # mismatched allocators. Keep Eigen's C++14 behaviour in every TU that sees Eigen.

@@ -13,11 +13,15 @@ pretouch_add_gtest(test_acoustics cpp/test_acoustics.cpp)
 pretouch_add_gtest(test_dsp cpp/test_welch.cpp cpp/test_spectrum.cpp cpp/test_peak.cpp
                    cpp/test_seashell_estimator.cpp)
 pretouch_add_gtest(test_mapping cpp/test_occupancy_map.cpp)
-pretouch_add_gtest(test_perception cpp/test_cloud_io.cpp)
+pretouch_add_gtest(test_perception cpp/test_cloud_io.cpp cpp/test_perception_tabletop.cpp
+                   cpp/test_perception_shadows.cpp)
 pretouch_add_gtest(test_sim cpp/test_sim.cpp)
 # The octomap/PCL headers are needed by tests that check the files with the libraries
 # themselves.
 target_link_libraries(test_mapping PRIVATE pretouch_octomap)
 target_link_libraries(test_perception PRIVATE pcl_common pcl_io)
+# The real Kinect cloud shipped as package data, read by the perception tests.
+target_compile_definitions(test_perception PRIVATE
+  PRETOUCH_PERCEPTION_DATA="${PROJECT_SOURCE_DIR}/python/pretouch/data/perception")
 pretouch_add_gtest(test_world cpp/test_world_mesh.cpp cpp/test_world_camera.cpp
                    cpp/test_world_gripper.cpp cpp/test_world_sensors.cpp)

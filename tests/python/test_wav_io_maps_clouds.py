@@ -1,4 +1,4 @@
-"""WAV, PCD and OctoMap I/O through the package, checked against scipy and by round trips."""
+"""WAV and OctoMap I/O through the package, checked against scipy and by round trips."""
 
 import numpy as np
 import pytest
@@ -6,7 +6,6 @@ from scipy.io import wavfile
 
 from pretouch.io import read_wav, write_wav
 from pretouch.mapping import OccupancyMap
-from pretouch.perception import load_pcd, save_pcd
 
 
 def test_real_stimulus_wav_matches_scipy(stimulus_wav):
@@ -49,21 +48,6 @@ def test_write_read_round_trip_and_errors(tmp_path, rng):
         write_wav(tmp_path / "n.wav", 8000, [0.0, np.nan])
     with pytest.raises(ValueError, match="rate must be"):
         write_wav(tmp_path / "n.wav", 0, [0.0])
-
-
-def test_pcd_round_trip_organized(tmp_path):
-    cloud = np.random.default_rng(3).uniform(-1, 1, (4, 5, 3))
-    cloud[1, 2] = np.nan
-    save_pcd(str(tmp_path / "c.pcd"), cloud)
-    back = load_pcd(str(tmp_path / "c.pcd"))
-    assert back.shape == (4, 5, 3)
-    np.testing.assert_allclose(back, cloud, atol=1e-7)  # PCL stores float32
-    text = (tmp_path / "c.pcd").read_bytes().split(b"DATA")[0]
-    assert b"WIDTH 5" in text and b"HEIGHT 4" in text
-    with pytest.raises(ValueError, match="points must have shape"):
-        save_pcd(str(tmp_path / "d.pcd"), np.zeros((3, 2)))
-    with pytest.raises(ValueError, match="path must be a readable PCD"):
-        load_pcd(str(tmp_path / "missing.pcd"))
 
 
 def test_occupancy_map_scan_and_file(tmp_path):

@@ -1,0 +1,206 @@
+"""Tabletop segmentation and table shadows through pretouch.perception: a real Kinect
+frame (camera frame, not z-up, noisy, table height unknown), the simulated Kinect's glass
+shadow, synthetic clouds with known answers, and bad input."""
+
+import numpy as np
+import pytest
+
+from pretouch.errors import InputError, PCDError
+from pretouch.perception import (KINECT_BOX_PCD, ShadowParams, TabletopParams, find_table_shadows, read_pcd,
+                                 segment_tabletop)
+from pretouch.perception.figures import labels, plot_segmentation
+
+
+@pytest.fixture(scope="module")
+def real():
+    cloud = read_pcd(KINECT_BOX_PCD)
+    # The laptop and the box stand less than 3 cm apart, so the deployed 3 cm tolerance
+    # joins them into one cluster; 1.5 cm keeps them apart.
+    return cloud, segment_tabletop(cloud, TabletopParams(cluster_tolerance=0.015), seed=0)
+
+
+@pytest.fixture(scope="module")
+def glass_scene():
+    from pretouch.world import KinectCamera
+    from pretouch.world.scene import parse_scene
+
+    scene = parse_scene({"objects": [
+        {"kind": "cylinder", "name": "glass", "radius": 0.04, "height": 0.12, "material": "glass",
+         "position": [0.05, 0.1]},
+        {"kind": "milk_box", "position": [0.1, -0.2]}]})
+    frame = KinectCamera().capture(scene.build_world(), scene.camera_pose(), seed=0)
+    return frame, segment_tabletop(frame.points, seed=0)
+
+
+def test_defaults_are_the_deployed_values():
+    # docs/reference.md section 3, "Deployed tabletop segmentation".
+    p = TabletopParams()
+    assert (p.plane_voxel, p.cluster_voxel, p.normal_k) == (0.01, 0.003, 10)
+    assert (p.plane_distance, p.normal_weight, p.max_iterations, p.min_plane_inliers) == (0.05, 0.1, 10000, 300)
+    assert (p.sor_mean_k, p.sor_std, p.cluster_tolerance, p.min_cluster_points) == (50, 2.0, 0.03, 130)
+    assert not p.passthrough
+    base = TabletopParams.preset("deployed_base_frame")
+    assert base.passthrough
+    np.testing.assert_array_equal(base.passthrough_limits, [0.3, 1.0, -1.2, 1.2, 0.35, 1.0])
+    s = ShadowParams()
+    assert (s.resolution, s.observed_radius, s.cluster_tolerance, s.min_cluster_points) == (0.005, 0.01, 0.01, 100)
+    with pytest.raises(InputError, match="preset must be"):
+        TabletopParams.preset("thesis")
+    with pytest.raises(InputError, match="normal_k must be an integer >= 3"):
+        TabletopParams(normal_k=1)
+
+
+def test_real_cloud_table_is_below_the_camera_facing_it(real):
+    cloud, seg = real
+    assert seg.has_table and seg.reason == ""
+    a, b, c, d = seg.table.coefficients
+    assert np.isclose(np.linalg.norm([a, b, c]), 1.0)
+    # The camera (the origin) is d above the plane, on the normal's side: d > 0. Regression:
+    # measured 0.714 m, a tripod-height camera; its optical y (down) and z (forward) both
+    # point into the table, so the upward normal has b, c < 0.
+    assert d == pytest.approx(0.714, abs=0.02)
+    assert b < -0.5 and c < -0.5
+    flat = cloud.points.reshape(-1, 3)
+    h = seg.table.height(flat[seg.table.inliers])
+    assert np.abs(h).max() < 0.01 and h.std() < 0.004  # Kinect noise at ~1 m: a few mm
+
+
+def test_real_cloud_box_stands_on_the_table(real):
+    cloud, seg = real
+    # The box: right of the laptop in the image (camera x > 0.1 m) and within 1 m (the
+    # cardboard box in the back right corner is 1.3 m away).
+    box = [o for o in seg.objects if o.centroid[0] > 0.1 and o.distance < 1.0]
+    assert len(box) == 1
+    box = box[0]
+    h = seg.table.height(box.points)
+    assert h.min() >= 0.01  # every point above the table band
+    # Its top is flat and parallel to the table, as a box lying on it must be.
+    top = box.points[h > 0.07]
+    _, _, vt = np.linalg.svd(top - top.mean(axis=0))
+    assert abs(vt[2] @ seg.table.normal) > np.cos(np.radians(5))
+    assert np.std(h[h > 0.07]) < 0.005
+    # Regression (measured here): 8.8 cm tall, a 26 x 18 cm footprint of visible faces.
+    assert np.percentile(h, 99) == pytest.approx(0.088, abs=0.01)
+    t = seg.table
+    uv = (box.points - t.origin) @ np.stack([t.axis_u, t.axis_v]).T
+    uv -= uv.mean(axis=0)
+    _, vecs = np.linalg.eigh(np.cov(uv.T))
+    r = uv @ vecs
+    np.testing.assert_allclose(np.sort(r.max(axis=0) - r.min(axis=0)), [0.176, 0.261], atol=0.015)
+    # Nearest first: the laptop (centroid 0.83 m away) comes before the box (0.92 m).
+    d = [o.distance for o in seg.objects]
+    assert d == sorted(d)
+
+
+def test_same_seed_same_plane(real):
+    cloud, seg = real
+    again = segment_tabletop(cloud, TabletopParams(cluster_tolerance=0.015), seed=0)
+    np.testing.assert_array_equal(again.table.coefficients, seg.table.coefficients)
+    np.testing.assert_array_equal(again.table.inliers, seg.table.inliers)
+    assert [len(o) for o in again.objects] == [len(o) for o in seg.objects]
+
+
+def test_path_and_array_inputs_agree(real, tmp_path):
+    cloud, seg = real
+    by_path = segment_tabletop(KINECT_BOX_PCD, TabletopParams(cluster_tolerance=0.015), seed=0)
+    by_array = segment_tabletop(cloud.points, TabletopParams(cluster_tolerance=0.015), seed=0)
+    for other in (by_path, by_array):
+        np.testing.assert_array_equal(other.table.coefficients, seg.table.coefficients)
+        assert len(other.objects) == len(seg.objects)
+
+
+def test_real_cloud_shadow_behind_the_objects(real):
+    cloud, seg = real
+    sh = find_table_shadows(cloud, seg)
+    assert sh.used_no_return_pixels
+    assert len(sh.object_shadow) == len(seg.objects)
+    laptop = sh.clusters[sh.object_shadow[0]]
+    # The laptop's occlusion shadow touches it and is the largest hole in the table.
+    assert laptop.object_distance < 0.02
+    assert len(laptop) == max(len(c) for c in sh.clusters)
+    # Every shadow node lies on the table plane.
+    np.testing.assert_allclose(seg.table.height(sh.points), 0.0, atol=1e-9)
+
+
+def test_glass_shadow_found_where_the_glass_stands(glass_scene):
+    frame, seg = glass_scene
+    r, t = frame.pose[:3, :3], frame.pose[:3, 3]
+    assert seg.has_table
+    assert (r @ seg.table.normal)[2] > 0.999  # the table's normal is the world's up
+    # The glass returns nothing: the only object found is the milk box at (0.1, -0.2).
+    assert len(seg.objects) == 1
+    # (Its centroid is that of the faces the camera sees, up to half its 7 cm nearer.)
+    np.testing.assert_allclose((r @ seg.objects[0].centroid + t)[:2], [0.1, -0.2], atol=0.035)
+    footprint_nodes = np.pi * 0.04 ** 2 / 0.005 ** 2  # grid nodes under the glass (about 201)
+    for params in (ShadowParams(), ShadowParams(use_no_return_pixels=False)):
+        sh = find_table_shadows(frame.points, seg, params)
+        best = None
+        for c in sh.clusters:
+            w = c.points @ r.T + t
+            under = np.hypot(w[:, 0] - 0.05, w[:, 1] - 0.1) < 0.04
+            if best is None or under.sum() > best[0]:
+                best = (under.sum(), c, w)
+        covered, c, w = best
+        if params.use_no_return_pixels:
+            # No-return rays meet the table under the glass and behind it (its shadow).
+            assert covered >= 0.9 * footprint_nodes
+            assert c.no_return_nodes >= 0.9 * len(c)
+        else:
+            # Absent points alone: nodes farther than 1 cm from any seen table point, so
+            # the disc shrinks to 3 cm: pi 0.03^2 / 0.005^2 = 113 nodes at least.
+            assert covered >= 0.8 * np.pi * 0.03 ** 2 / 0.005 ** 2
+        # The shadow extends away from the camera (at x = -0.75): it starts at the glass.
+        assert w[:, 0].min() > 0.05 - 0.04 - 0.01
+        assert abs(w[:, 1].mean() - 0.1) < 0.02
+
+
+def test_no_table_and_no_object_results_say_so():
+    rng = np.random.default_rng(0)
+    cube = rng.uniform(-0.3, 0.3, (2000, 3)) + [0, 0, 1.0]
+    seg = segment_tabletop(cube, TabletopParams(max_iterations=500))
+    assert not seg.has_table and seg.reason.startswith("no table")
+    with pytest.raises(InputError, match="segmentation must be a result with a table"):
+        find_table_shadows(cube, seg)
+    xs, ys = np.meshgrid(np.arange(-0.3, 0.3, 0.005), np.arange(-0.3, 0.3, 0.005))
+    table = np.stack([xs.ravel(), ys.ravel(), np.full(xs.size, 0.7)], axis=1)
+    bare = segment_tabletop(table, sensor_origin=[0, 0, 1.5])
+    assert bare.has_table and bare.objects == [] and bare.reason.startswith("no object above the table")
+    np.testing.assert_allclose(bare.table.coefficients, [0, 0, 1, -0.7], atol=1e-6)
+    sh = find_table_shadows(table, bare)
+    assert sh.clusters == [] and sh.reason.startswith("no shadow")
+
+
+def test_bad_clouds_are_refused_by_name(tmp_path):
+    with pytest.raises(InputError, match="at least one point"):
+        segment_tabletop(np.zeros((0, 3)))
+    with pytest.raises(InputError, match="all 12 points NaN"):
+        segment_tabletop(np.full((3, 4, 3), np.nan))
+    with pytest.raises(InputError, match=r"must have shape \(N, 3\) or \(H, W, 3\), got shape \(5, 2\)"):
+        segment_tabletop(np.zeros((5, 2)))
+    with pytest.raises(InputError, match="real numeric dtype"):
+        segment_tabletop(np.array([["a", "b", "c"]]))
+    with pytest.raises(InputError, match="point 1 has inf"):
+        segment_tabletop(np.array([[0, 0, 1], [0, np.inf, 1.0]]))
+    xs, ys = np.meshgrid(np.arange(-300, 300, 5.0), np.arange(-300, 300, 5.0))
+    mm = np.stack([xs.ravel(), ys.ravel(), np.full(xs.size, 750.0)], axis=1)  # a table 750 m away
+    with pytest.raises(InputError, match="millimetres\\? Pass metres"):
+        segment_tabletop(mm)
+    with pytest.raises(InputError, match="seed must be an integer in \\[0, 2\\*\\*64\\)"):
+        segment_tabletop(mm / 1000, seed=-1)
+    with pytest.raises(InputError, match="seed must be"):
+        segment_tabletop(mm / 1000, seed=2**64 + 5)
+    with pytest.raises(InputError, match=r"sensor_origin must have shape \(3,\)"):
+        segment_tabletop(mm / 1000, sensor_origin=[0, 0])
+    (tmp_path / "x.pcd").mkdir()
+    with pytest.raises(PCDError, match="is a directory"):
+        segment_tabletop(tmp_path / "x.pcd")
+
+
+def test_figure_and_labels(real, tmp_path):
+    cloud, seg = real
+    sh = find_table_shadows(cloud, seg)
+    lab = labels(seg, cloud.width * cloud.height)
+    assert (lab == -1).sum() == len(seg.table.inliers)
+    assert (lab == 1).sum() == len(seg.objects[1])
+    out = plot_segmentation(cloud, seg, sh, tmp_path / "seg.png", title="Kinect box on table")
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 10_000
