@@ -100,6 +100,19 @@ def test_same_seed_same_plane(real):
     assert [len(o) for o in again.objects] == [len(o) for o in seg.objects]
 
 
+def test_threads_give_the_sequential_result(real):
+    # The functions are pure and release the GIL; concurrent calls must not interfere.
+    from concurrent.futures import ThreadPoolExecutor
+
+    cloud, seg = real
+    params = TabletopParams(cluster_tolerance=0.015)
+    with ThreadPoolExecutor(2) as pool:
+        results = list(pool.map(lambda s: segment_tabletop(cloud, params, seed=s), [0, 0]))
+    for r in results:
+        np.testing.assert_array_equal(r.table.coefficients, seg.table.coefficients)
+        assert [len(o) for o in r.objects] == [len(o) for o in seg.objects]
+
+
 def test_path_and_array_inputs_agree(real, tmp_path):
     cloud, seg = real
     by_path = segment_tabletop(KINECT_BOX_PCD, TabletopParams(cluster_tolerance=0.015), seed=0)
@@ -161,6 +174,11 @@ def test_no_table_and_no_object_results_say_so():
     assert not seg.has_table and seg.reason.startswith("no table")
     with pytest.raises(InputError, match="segmentation must be a result with a table"):
         find_table_shadows(cube, seg)
+    line = np.stack([np.linspace(0, 1, 2000), np.zeros(2000), np.ones(2000)], axis=1)
+    seg = segment_tabletop(line, TabletopParams(min_plane_inliers=3))
+    assert seg.reason == "no table: 0 plane voxels have a defined normal (degenerate cloud)"
+    seg = segment_tabletop(line[:5] + [[0, 0.1 * k, 0] for k in range(5)], TabletopParams(min_plane_inliers=3))
+    assert seg.reason == "no table: 5 plane voxels, too few for normals from normal_k 10 neighbours"
     xs, ys = np.meshgrid(np.arange(-0.3, 0.3, 0.005), np.arange(-0.3, 0.3, 0.005))
     table = np.stack([xs.ravel(), ys.ravel(), np.full(xs.size, 0.7)], axis=1)
     bare = segment_tabletop(table, sensor_origin=[0, 0, 1.5])
@@ -204,3 +222,18 @@ def test_figure_and_labels(real, tmp_path):
     assert (lab == 1).sum() == len(seg.objects[1])
     out = plot_segmentation(cloud, seg, sh, tmp_path / "seg.png", title="Kinect box on table")
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 10_000
+
+
+def test_world_frame_cloud_gives_the_same_answer(glass_scene):
+    # The same frame in the world frame (z up), seen from the camera's eye: the table's
+    # normal is +z, its plane z = 0.75, and the glass shadow is found from the no-return
+    # pixels (the pinhole fit does not need the camera frame).
+    frame, seg = glass_scene
+    world = frame.world_points()
+    wseg = segment_tabletop(world, sensor_origin=frame.pose[:3, 3], seed=0)
+    np.testing.assert_allclose(wseg.table.coefficients, [0, 0, 1, -0.75], atol=2e-3)
+    assert len(wseg.objects) == len(seg.objects)
+    sh = find_table_shadows(world, wseg)
+    assert sh.used_no_return_pixels, sh.reason
+    under = [np.sum(np.hypot(c.points[:, 0] - 0.05, c.points[:, 1] - 0.1) < 0.04) for c in sh.clusters]
+    assert max(under) >= 0.9 * np.pi * 0.04 ** 2 / 0.005 ** 2

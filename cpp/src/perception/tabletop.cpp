@@ -207,9 +207,14 @@ TabletopResult segment_tabletop(const Cloud& cloud, const TabletopParams& params
   // 1. The plane, on a coarse voxel grid, with normals turned toward the sensor.
   const PointCloud::Ptr all = to_pcl(cloud.xyz, valid);
   const PointCloud::Ptr coarse = voxelize(all, params.plane_voxel);
-  if (coarse->size() < static_cast<std::size_t>(std::max(params.min_plane_inliers, params.normal_k + 1))) {
+  if (coarse->size() < static_cast<std::size_t>(params.min_plane_inliers)) {
     result.reason = "no table: " + std::to_string(coarse->size()) + " plane voxels, fewer than min_plane_inliers " +
                     std::to_string(params.min_plane_inliers);
+    return result;
+  }
+  if (coarse->size() < static_cast<std::size_t>(params.normal_k) + 1) {
+    result.reason = "no table: " + std::to_string(coarse->size()) + " plane voxels, too few for normals from normal_k " +
+                    std::to_string(params.normal_k) + " neighbours";
     return result;
   }
   pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
@@ -228,6 +233,11 @@ TabletopResult segment_tabletop(const Cloud& cloud, const TabletopParams& params
   pcl::IndicesPtr order(new pcl::Indices);
   for (int i : seeded_order(coarse->size(), seed))
     if (std::isfinite(normals->points[static_cast<std::size_t>(i)].normal_x)) order->push_back(i);
+  if (order->size() < 3) {
+    // Collinear or repeated points: no normal is defined anywhere.
+    result.reason = "no table: " + std::to_string(order->size()) + " plane voxels have a defined normal (degenerate cloud)";
+    return result;
+  }
   pcl::PointIndices ransac_inliers;
   pcl::ModelCoefficients coeffs;
   {
