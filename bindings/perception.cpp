@@ -214,22 +214,25 @@ void pybind_perception(py::module_& m) {
            py::arg("max_object_height") = tp.max_object_height, py::arg("passthrough") = tp.passthrough,
            py::arg("passthrough_limits") = py::none(), py::arg("max_median_range") = tp.max_median_range)
       .def_static("preset", &TabletopParams::preset, py::arg("name"))
-      .def_readonly("plane_voxel", &TabletopParams::plane_voxel)
-      .def_readonly("cluster_voxel", &TabletopParams::cluster_voxel)
-      .def_readonly("normal_k", &TabletopParams::normal_k)
-      .def_readonly("plane_distance", &TabletopParams::plane_distance)
-      .def_readonly("normal_weight", &TabletopParams::normal_weight)
-      .def_readonly("max_iterations", &TabletopParams::max_iterations)
-      .def_readonly("min_plane_inliers", &TabletopParams::min_plane_inliers)
-      .def_readonly("sor_mean_k", &TabletopParams::sor_mean_k)
-      .def_readonly("sor_std", &TabletopParams::sor_std)
-      .def_readonly("cluster_tolerance", &TabletopParams::cluster_tolerance)
-      .def_readonly("min_cluster_points", &TabletopParams::min_cluster_points)
-      .def_readonly("min_object_height", &TabletopParams::min_object_height)
-      .def_readonly("max_object_height", &TabletopParams::max_object_height)
-      .def_readonly("passthrough", &TabletopParams::passthrough)
-      .def_property_readonly("passthrough_limits", [](const TabletopParams& p) { return vec(p.passthrough_limits); })
-      .def_readonly("max_median_range", &TabletopParams::max_median_range)
+      .def_readwrite("plane_voxel", &TabletopParams::plane_voxel)
+      .def_readwrite("cluster_voxel", &TabletopParams::cluster_voxel)
+      .def_readwrite("normal_k", &TabletopParams::normal_k)
+      .def_readwrite("plane_distance", &TabletopParams::plane_distance)
+      .def_readwrite("normal_weight", &TabletopParams::normal_weight)
+      .def_readwrite("max_iterations", &TabletopParams::max_iterations)
+      .def_readwrite("min_plane_inliers", &TabletopParams::min_plane_inliers)
+      .def_readwrite("sor_mean_k", &TabletopParams::sor_mean_k)
+      .def_readwrite("sor_std", &TabletopParams::sor_std)
+      .def_readwrite("cluster_tolerance", &TabletopParams::cluster_tolerance)
+      .def_readwrite("min_cluster_points", &TabletopParams::min_cluster_points)
+      .def_readwrite("min_object_height", &TabletopParams::min_object_height)
+      .def_readwrite("max_object_height", &TabletopParams::max_object_height)
+      .def_readwrite("passthrough", &TabletopParams::passthrough)
+      .def_property(
+          "passthrough_limits", [](const TabletopParams& p) { return vec(p.passthrough_limits); },
+          [](TabletopParams& p, const py::handle& v) { p.passthrough_limits = fixed<6>(v, "passthrough_limits"); },
+          "(6,) x min, x max, y min, y max, z min, z max [m]")
+      .def_readwrite("max_median_range", &TabletopParams::max_median_range)
       .def("__repr__", &params_repr);
 
   py::class_<TablePlane>(m, "TablePlane", "The table: plane, frame, hull and inliers (input indices).")
@@ -307,12 +310,12 @@ void pybind_perception(py::module_& m) {
            py::kw_only(), py::arg("resolution") = sp.resolution, py::arg("observed_radius") = sp.observed_radius,
            py::arg("cluster_tolerance") = sp.cluster_tolerance, py::arg("min_cluster_points") = sp.min_cluster_points,
            py::arg("use_no_return_pixels") = sp.use_no_return_pixels, py::arg("max_grid_nodes") = sp.max_grid_nodes)
-      .def_readonly("resolution", &ShadowParams::resolution)
-      .def_readonly("observed_radius", &ShadowParams::observed_radius)
-      .def_readonly("cluster_tolerance", &ShadowParams::cluster_tolerance)
-      .def_readonly("min_cluster_points", &ShadowParams::min_cluster_points)
-      .def_readonly("use_no_return_pixels", &ShadowParams::use_no_return_pixels)
-      .def_readonly("max_grid_nodes", &ShadowParams::max_grid_nodes);
+      .def_readwrite("resolution", &ShadowParams::resolution)
+      .def_readwrite("observed_radius", &ShadowParams::observed_radius)
+      .def_readwrite("cluster_tolerance", &ShadowParams::cluster_tolerance)
+      .def_readwrite("min_cluster_points", &ShadowParams::min_cluster_points)
+      .def_readwrite("use_no_return_pixels", &ShadowParams::use_no_return_pixels)
+      .def_readwrite("max_grid_nodes", &ShadowParams::max_grid_nodes);
 
   py::class_<ShadowCluster>(m, "ShadowCluster", "One connected shadow on the table.")
       .def_property_readonly("indices", [](const ShadowCluster& c) { return index_array(c.indices); })

@@ -131,3 +131,16 @@ def test_paths_that_are_not_pcd_files(tmp_path):
     with pytest.raises(InputError, match="data must be bytes"):
         parse_pcd("VERSION 0.7")
     assert issubclass(PCDError, ValueError)
+
+
+def test_writing_is_atomic_and_names_bad_targets(tmp_path):
+    path = tmp_path / "c.pcd"
+    save_pcd(path, np.zeros((3, 3)))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.pcd"]  # no temporary left
+    with pytest.raises(PCDError, match="the folder .* does not exist"):
+        save_pcd(tmp_path / "missing" / "c.pcd", np.zeros((3, 3)))
+    with pytest.raises(PCDError, match="it is a directory"):
+        save_pcd(tmp_path, np.zeros((3, 3)))
+    with pytest.raises(InputError, match="compressed must be used with binary=true"):
+        save_pcd(path, np.zeros((3, 3)), binary=False, compressed=True)
+    assert len(load_pcd(path)) == 3  # the old file survives a refused write

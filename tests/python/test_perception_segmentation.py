@@ -237,3 +237,26 @@ def test_world_frame_cloud_gives_the_same_answer(glass_scene):
     assert sh.used_no_return_pixels, sh.reason
     under = [np.sum(np.hypot(c.points[:, 0] - 0.05, c.points[:, 1] - 0.1) < 0.04) for c in sh.clusters]
     assert max(under) >= 0.9 * np.pi * 0.04 ** 2 / 0.005 ** 2
+
+
+def test_params_are_editable_and_checked_when_used():
+    p = TabletopParams.preset("deployed_base_frame")
+    p.cluster_tolerance = 0.015
+    p.passthrough_limits = [0, 1, -1, 1, 0, 1]
+    assert p.cluster_tolerance == 0.015 and p.passthrough_limits[4] == 0
+    p.sor_std = -1.0
+    with pytest.raises(InputError, match="sor_std must be finite and > 0, got -1"):
+        segment_tabletop(np.zeros((3, 3)) + 1, p)
+
+
+def test_command_line(tmp_path, capsys):
+    import json
+
+    from pretouch.perception.__main__ import main
+
+    assert main(["kinect", "--output", str(tmp_path / "out"), "--cluster-tolerance", "0.015"]) == 0
+    data = json.loads((tmp_path / "out" / "segmentation.json").read_text())
+    assert data["has_table"] and len(data["objects"]) >= 2
+    assert (tmp_path / "out" / "segmentation.png").stat().st_size > 10_000
+    assert main([str(tmp_path / "missing.pcd"), "--output", str(tmp_path / "o2")]) == 2
+    assert "error: PCD file" in capsys.readouterr().err and not (tmp_path / "o2").exists()

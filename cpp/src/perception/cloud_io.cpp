@@ -7,6 +7,7 @@
 #include <pcl/point_types.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -16,6 +17,8 @@
 #include <fstream>
 #include <sstream>
 #include <type_traits>
+
+#include <unistd.h>
 
 #include "pretouch/common/check.hpp"
 #include "pretouch/common/errors.hpp"
@@ -563,12 +566,33 @@ void save_pcd(const std::string& path, const Cloud& cloud, bool binary, bool com
     qn += v * v;
   }
   if (!(qn > 1e-18)) fail_argument("sensor_orientation", "a non-zero quaternion (w, x, y, z)", 0.0);
-  if (cloud.size() == 0) {
-    write_empty(path, cloud, binary);
-  } else if (cloud.rgb.empty()) {
-    write_with_pcl<pcl::PointXYZ>(path, cloud, binary, compressed);
-  } else {
-    write_with_pcl<pcl::PointXYZRGB>(path, cloud, binary, compressed);
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw PCDError("PCD file '" + path + "' cannot be written: it is a directory");
+  const fs::path parent = fs::path(path).parent_path();
+  if (!parent.empty() && !fs::is_directory(parent, ec))
+    throw PCDError("PCD file '" + path + "' cannot be written: the folder '" + parent.string() + "' does not exist");
+  // Written beside the target and renamed over it, so that a reader never sees half a
+  // file and an interrupted write leaves the old file (or none).
+  // The process id and a counter keep concurrent writers of one path apart.
+  static std::atomic<unsigned> counter{0};
+  const std::string tmp = path + ".part" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  try {
+    if (cloud.size() == 0) {
+      write_empty(tmp, cloud, binary);
+    } else if (cloud.rgb.empty()) {
+      write_with_pcl<pcl::PointXYZ>(tmp, cloud, binary, compressed);
+    } else {
+      write_with_pcl<pcl::PointXYZRGB>(tmp, cloud, binary, compressed);
+    }
+  } catch (...) {
+    fs::remove(tmp, ec);
+    throw;
+  }
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw PCDError("PCD file '" + path + "' cannot be written: " + ec.message());
   }
 }
 

@@ -102,8 +102,14 @@ def plot_segmentation(cloud, segmentation: TabletopSegmentation, shadows: TableS
         axes[0, 1].set(title="image grid (white: no return)", xlabel="column", ylabel="row")
     fig.tight_layout()
     out = Path(path)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+    # Written beside the target and renamed over it: no half-written figure on interrupt.
+    part = out.with_name(f".{out.name}.{os.getpid()}.part")
+    try:
+        fig.savefig(part, dpi=110, format=out.suffix.lstrip(".") or "png")
+        os.replace(part, out)
+    finally:
+        plt.close(fig)
+        part.unlink(missing_ok=True)
     return out
 
 
