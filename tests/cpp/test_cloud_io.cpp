@@ -151,6 +151,7 @@ TEST(CloudIo, EachFaultHasItsOwnMessage) {
       {"", "is empty"},
       {"\x7f" "ELF\x01\x02", "binary bytes in the header"},
       {"ply\nformat ascii 1.0\n", "unknown keyword 'ply'"},
+      {"VERSION 0.7\n# " + std::string(70000, 'a'), "no DATA line in the first 65536 bytes"},
       {kHeader, "without a DATA line"},
       {kHeader + "DATA binary\n" + body.substr(0, 10), "truncated: DATA binary needs 24 bytes"},
       {kHeader + "DATA binary\n" + body + "xx", "2 bytes after the 2 points"},

@@ -11,6 +11,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -277,6 +278,9 @@ PcdHeader parse_header(const std::string& bytes, const std::string& name) {
         fail(name, "no DATA line in the first " + std::to_string(kMaxPcdHeaderBytes) + " bytes: not a PCD header");
       std::size_t end = bytes.find('\n', pos);
       if (end == std::string::npos) end = bytes.size();
+      // A header line may not run past the header limit (a file of garbage is one long line).
+      if (end > kMaxPcdHeaderBytes)
+        fail(name, "no DATA line in the first " + std::to_string(kMaxPcdHeaderBytes) + " bytes: not a PCD header");
       std::string line = bytes.substr(pos, end - pos);
       pos = std::min(end + 1, bytes.size());
       ++line_no;
