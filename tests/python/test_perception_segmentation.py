@@ -260,3 +260,26 @@ def test_command_line(tmp_path, capsys):
     assert (tmp_path / "out" / "segmentation.png").stat().st_size > 10_000
     assert main([str(tmp_path / "missing.pcd"), "--output", str(tmp_path / "o2")]) == 2
     assert "error: PCD file" in capsys.readouterr().err and not (tmp_path / "o2").exists()
+
+
+def test_coffee_press_scene_parts_and_shadow():
+    # Thesis chapter 5's press (scenes/coffee_press.toml, at (0.05, 0)): its glass beaker
+    # returns nothing, so the opaque parts (base with handle, lid, knob) come out as
+    # separate clusters around the press's axis, and the beaker's footprint is a shadow.
+    from pretouch.world import KinectCamera
+    from pretouch.world.scene import load_scene
+    from pathlib import Path
+
+    scene = load_scene(Path(__file__).resolve().parents[2] / "scenes" / "coffee_press.toml")
+    frame = KinectCamera().capture(scene.build_world(), scene.camera_pose(), seed=0)
+    r, t = frame.pose[:3, :3], frame.pose[:3, 3]
+    seg = segment_tabletop(frame.points, seed=0)
+    assert len(seg.objects) >= 2
+    for o in seg.objects:
+        c = r @ o.centroid + t
+        assert np.hypot(c[0] - 0.05, c[1]) < 0.07
+    sh = find_table_shadows(frame.points, seg)
+    w = [c.points @ r.T + t for c in sh.clusters]
+    under = [np.sum(np.hypot(p[:, 0] - 0.05, p[:, 1]) < 0.045) for p in w]
+    assert max(under) >= 0.8 * np.pi * 0.045 ** 2 / 0.005 ** 2
+    assert sh.clusters[int(np.argmax(under))].object_distance < 0.01
