@@ -79,7 +79,7 @@ def test_corpus_reads_cleanly():
         assert np.asarray(c.points).shape[-1] == 3
 
 
-@settings(max_examples=1500, deadline=None, derandomize=True, database=None,
+@settings(max_examples=3000, deadline=None, derandomize=True, database=None,
           suppress_health_check=[HealthCheck.too_slow])
 @given(name=st.sampled_from(sorted(CORPUS)), ops=st.lists(mutation, min_size=1, max_size=4))
 def test_mutated_pcd_gives_a_cloud_or_a_pcd_error(name, ops):

@@ -69,6 +69,11 @@ def test_zero_point_file_written_by_save_pcd_reads_back_empty(tmp_path):
         assert back.shape == (0, 3)
 
 
+def test_a_header_with_height_zero_is_an_empty_cloud():
+    c = parse_pcd(header(n=5).replace(b"HEIGHT 1", b"HEIGHT 0").replace(b"POINTS 5", b"POINTS 0"))
+    assert (c.width, c.height, len(c)) == (0, 1, 0) and c.points.shape == (0, 3)
+
+
 def test_doubles_and_integers_are_read_as_their_values():
     xyz = np.array([[0.125, -2.5, 1e-3], [3.0, 4.0, 5.0]])
     c = parse_pcd(header(size="8 8 8", type_="F F F") + xyz.astype("<f8").tobytes())

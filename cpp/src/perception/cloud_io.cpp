@@ -465,7 +465,10 @@ Cloud parse_pcd(const std::string& bytes, const std::string& name) {
   }
   c.width = static_cast<std::size_t>(h.width);
   c.height = static_cast<std::size_t>(h.height);
-  if (n == 0) c.height = 1;  // an empty cloud is unorganized, whatever its header said
+  if (n == 0) {  // an empty cloud is unorganized, whatever its header said (WIDTH 5 HEIGHT 0)
+    c.width = 0;
+    c.height = 1;
+  }
   c.sensor_origin = {h.viewpoint[0], h.viewpoint[1], h.viewpoint[2]};
   c.sensor_orientation = {h.viewpoint[3], h.viewpoint[4], h.viewpoint[5], h.viewpoint[6]};
   return c;
