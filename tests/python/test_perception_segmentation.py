@@ -48,6 +48,8 @@ def test_defaults_are_the_deployed_values():
         TabletopParams.preset("thesis")
     with pytest.raises(InputError, match="normal_k must be an integer >= 3"):
         TabletopParams(normal_k=1)
+    with pytest.raises(InputError, match="max_iterations must be at most 1,000,000"):
+        TabletopParams(max_iterations=2**31 - 1)  # unbounded work on a cloud with no plane
 
 
 def test_real_cloud_table_is_below_the_camera_facing_it(real):
@@ -186,6 +188,10 @@ def test_no_table_and_no_object_results_say_so():
     np.testing.assert_allclose(bare.table.coefficients, [0, 0, 1, -0.7], atol=1e-6)
     sh = find_table_shadows(table, bare)
     assert sh.clusters == [] and sh.reason.startswith("no shadow")
+    with pytest.raises(InputError, match="observed_radius must be large enough"):
+        find_table_shadows(table, bare, ShadowParams(observed_radius=1e-7))
+    with pytest.raises(InputError, match="resolution must be a resolution giving at most max_grid_nodes"):
+        find_table_shadows(table, bare, ShadowParams(resolution=1e-5))
 
 
 def test_bad_clouds_are_refused_by_name(tmp_path):

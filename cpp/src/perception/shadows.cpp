@@ -121,6 +121,12 @@ TableShadows find_table_shadows(const Cloud& cloud, const TabletopResult& seg, c
 
   // Observed table points, bucketed in cells of observed_radius (compressed rows).
   const double cell = params.observed_radius;
+  if ((std::floor((t.extent[1] - u0) / cell) + 1) * (std::floor((t.extent[3] - v0) / cell) + 1) >
+      static_cast<double>(params.max_grid_nodes)) {
+    std::ostringstream s;
+    s << "large enough for at most max_grid_nodes " << params.max_grid_nodes << " cells over the table's extent";
+    fail_argument("observed_radius", s.str().c_str(), cell);
+  }
   const std::size_t cu = static_cast<std::size_t>(std::floor((t.extent[1] - u0) / cell)) + 1;
   const std::size_t cv = static_cast<std::size_t>(std::floor((t.extent[3] - v0) / cell)) + 1;
   std::vector<std::array<double, 2>> seen_uv;

@@ -119,6 +119,10 @@ void TabletopParams::validate() const {
   require_positive("plane_distance", plane_distance);
   if (!(normal_weight >= 0.0 && normal_weight <= 1.0)) fail_argument("normal_weight", "in [0, 1]", normal_weight);
   require_count("max_iterations", max_iterations, 1);
+  // RANSAC runs all of them on a cloud with no plane: bound the work.
+  if (max_iterations > 1'000'000) fail_argument("max_iterations", "at most 1,000,000", max_iterations);
+  if (normal_k > 1000) fail_argument("normal_k", "at most 1000", normal_k);
+  if (sor_mean_k > 1000) fail_argument("sor_mean_k", "at most 1000", sor_mean_k);
   require_count("min_plane_inliers", min_plane_inliers, 3);
   require_count("sor_mean_k", sor_mean_k, 1);
   require_positive("sor_std", sor_std);

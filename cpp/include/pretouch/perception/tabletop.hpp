@@ -23,12 +23,12 @@ namespace pretouch::perception {
 struct TabletopParams {
   double plane_voxel = 0.01;          ///< voxel grid leaf for the plane search [m]
   double cluster_voxel = 0.003;       ///< voxel grid leaf for the object clusters [m]
-  int normal_k = 10;                  ///< neighbours per normal estimate
+  int normal_k = 10;                  ///< neighbours per normal estimate (3-1000)
   double plane_distance = 0.05;       ///< RANSAC inlier distance [m]
   double normal_weight = 0.1;         ///< weight of the normal's angle in the RANSAC distance
-  int max_iterations = 10000;         ///< RANSAC iterations at most
+  int max_iterations = 10000;         ///< RANSAC iterations at most (1-1,000,000)
   int min_plane_inliers = 300;        ///< fewer inliers (plane voxels) = no table
-  int sor_mean_k = 50;                ///< statistical outlier removal: neighbours
+  int sor_mean_k = 50;                ///< statistical outlier removal: neighbours (1-1000)
   double sor_std = 2.0;               ///< statistical outlier removal: std-dev multiplier
   double cluster_tolerance = 0.03;    ///< Euclidean cluster tolerance [m]
   int min_cluster_points = 130;       ///< smallest object, in cluster voxels
