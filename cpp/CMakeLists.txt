@@ -10,8 +10,12 @@ add_library(pretouch_core STATIC
   src/dsp/peak.cpp
   src/dsp/metrics.cpp
   src/dsp/seashell_estimator.cpp
-  # mapping: OctoMap occupancy (chapter 5)
+  # mapping: OctoMap occupancy, Kinect / pretouch inverse models, priors (chapter 5)
+  src/mapping/map_params.cpp
   src/mapping/occupancy_map.cpp
+  src/mapping/scan_integrator.cpp
+  src/mapping/priors.cpp
+  src/mapping/pretouch_model.cpp
   # perception: PCL clouds and files (chapters 4-5)
   src/perception/cloud_io.cpp
   # sim: the seashell signal chain (noise, cavity, microphone, amplifier, ADC)

@@ -12,7 +12,8 @@ endfunction()
 pretouch_add_gtest(test_acoustics cpp/test_acoustics.cpp)
 pretouch_add_gtest(test_dsp cpp/test_welch.cpp cpp/test_spectrum.cpp cpp/test_peak.cpp
                    cpp/test_seashell_estimator.cpp)
-pretouch_add_gtest(test_mapping cpp/test_occupancy_map.cpp)
+pretouch_add_gtest(test_mapping cpp/test_occupancy_map.cpp cpp/test_mapping_scan.cpp
+                   cpp/test_mapping_priors.cpp)
 pretouch_add_gtest(test_perception cpp/test_cloud_io.cpp)
 pretouch_add_gtest(test_sim cpp/test_sim.cpp)
 # The octomap/PCL headers are needed by tests that check the files with the libraries

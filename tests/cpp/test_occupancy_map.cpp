@@ -20,7 +20,7 @@ TEST(OccupancyMap, ScanMarksHitOccupiedAndRayFree) {
   // One update each: hit cell logodds(0.7), cells on the ray logodds(0.4).
   EXPECT_NEAR(map.probability({1.0, 0.0, 0.0}), 0.7, 1e-6);
   EXPECT_NEAR(map.probability({0.5, 0.0, 0.0}), 0.4, 1e-6);
-  EXPECT_EQ(map.probability({0.0, 1.0, 0.0}, -1.0), -1.0);  // never observed
+  EXPECT_EQ(map.probability({0.0, 1.0, 0.0}, 0.25), 0.25);  // never observed
 }
 
 TEST(OccupancyMap, LogOddsAddAndClampLikeOctomap) {

@@ -70,8 +70,8 @@ def test_occupancy_map_scan_and_file(tmp_path):
     m = OccupancyMap(resolution=0.005)
     m.set_sensor_model(hit_probability=0.7, miss_probability=0.4)
     m.insert_scan(np.array([[0.5, 0.0, 0.0]]), origin=(0.0, 0.0, 0.0))
-    p = m.probability(np.array([[0.5, 0.0, 0.0], [0.25, 0.0, 0.0], [0.0, 0.3, 0.0]]), unknown=-1.0)
-    np.testing.assert_allclose(p, [0.7, 0.4, -1.0], atol=1e-6)
+    p = m.probability(np.array([[0.5, 0.0, 0.0], [0.25, 0.0, 0.0], [0.0, 0.3, 0.0]]), unknown=0.25)
+    np.testing.assert_allclose(p, [0.7, 0.4, 0.25], atol=1e-6)
     m.write_binary(str(tmp_path / "m.bt"))
     back = OccupancyMap.read_binary(str(tmp_path / "m.bt"))
     assert back.leaf_count == m.leaf_count

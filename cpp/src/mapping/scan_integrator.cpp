@@ -1,0 +1,421 @@
+#include "scan_integrator.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cstring>
+
+namespace pretouch::mapping::detail {
+namespace {
+
+// Protected members of OcTreeBaseImpl, reached through a pointer to member formed in a
+// derived class (legal C++; OctoMap offers no public way to create the root).
+struct TreeAccess : octomap::OcTree {
+  static octomap::OcTreeNode*& root_of(octomap::OcTree& t) { return t.*(&TreeAccess::root); }
+  static std::size_t& size_of(octomap::OcTree& t) { return t.*(&TreeAccess::tree_size); }
+  static bool& size_changed_of(octomap::OcTree& t) { return t.*(&TreeAccess::size_changed); }
+};
+
+// Box at most 2^28 cells: two 32 MiB bitmaps. A 4 m Kinect frustum at 5 mm exceeds it and
+// goes through OctoMap's own insertion instead.
+constexpr std::uint64_t kMaxCells = std::uint64_t(1) << 28;
+
+constexpr std::uint8_t kAny = 1, kAllFree = 2;
+
+// Bit of cell (x, y, z) in [0, 4)^3 inside its brick's word: Morton order, x lowest, so an
+// octant (x >> 1, y >> 1, z >> 1) = c is the byte [8c, 8c + 8) and its child i (OctoMap's
+// child index: x + 2y + 4z of the low bits) is bit 8c + i.
+constexpr int morton_bit(int x, int y, int z) {
+  return (x & 1) | ((y & 1) << 1) | ((z & 1) << 2) | ((x >> 1) << 3) | ((y >> 1) << 4) | ((z >> 1) << 5);
+}
+
+class KeyBox {
+ public:
+  bool reset(const int lo[3], const int hi[3]) {
+    std::uint64_t cells = 1;
+    for (int d = 0; d < 3; ++d) {
+      lo_[d] = lo[d] & ~3;
+      const int top = hi[d] | 3;
+      nb_[d] = (top - lo_[d] + 1) >> 2;
+      cells *= std::uint64_t(top - lo_[d] + 1);
+    }
+    if (cells > kMaxCells) return false;
+    const std::size_t words = std::size_t(nb_[0]) * nb_[1] * nb_[2];
+    free_.assign(words, 0);
+    occ_.assign(words, 0);
+    lin_.assign(words, 0);  // the same number of bits, x fastest
+    for (int i = 0; i < 64; ++i) table_[i] = std::uint8_t(morton_bit(i & 3, (i >> 2) & 3, (i >> 4) & 3));
+    // nibble (4 cells along x) of row (y, z) in a brick -> its bits in the Morton word
+    for (int row = 0; row < 16; ++row)
+      for (int nib = 0; nib < 16; ++nib) {
+        std::uint64_t m = 0;
+        for (int x = 0; x < 4; ++x)
+          if (nib & (1 << x)) m |= std::uint64_t(1) << table_[x | (row << 2)];
+        scatter_[row][nib] = m;
+      }
+    return true;
+  }
+
+  // Linear layout for the ray marching: bit x + nx (y + ny z) of the box, so that a step
+  // along an axis is a constant increment of the index.
+  std::int64_t nx() const { return 4 * std::int64_t(nb_[0]); }
+  std::int64_t nxy() const { return 16 * std::int64_t(nb_[0]) * nb_[1]; }
+  std::int64_t linear(const octomap::OcTreeKey& k) const {
+    return (int(k[0]) - lo_[0]) + nx() * ((int(k[1]) - lo_[1]) + 4 * std::int64_t(nb_[1]) * (int(k[2]) - lo_[2]));
+  }
+  std::uint64_t* linear_bits() { return lin_.data(); }
+  // Brick layout for the early-stopping walk: a ray stays several cells in one word and the
+  // words of neighbouring bricks share cache lines, where the linear layout jumps a row
+  // (and a cache line) at every y or z step.
+  std::uint64_t* brick_bits() { return free_.data(); }
+  const std::uint8_t* morton_table() const { return table_.data(); }
+  int nbx() const { return nb_[0]; }
+  int nby() const { return nb_[1]; }
+  void local(const octomap::OcTreeKey& k, int out[3]) const {
+    for (int d = 0; d < 3; ++d) out[d] = int(k[d]) - lo_[d];
+  }
+
+  // Moves the linear free bits into the brick words (rows of 4 bits never straddle a word:
+  // rows start at multiples of 4 bits).
+  void gather_linear() {
+    const std::int64_t row_bits = nx();
+    for (int bz = 0; bz < nb_[2]; ++bz)
+      for (int by = 0; by < nb_[1]; ++by)
+        for (int bx = 0; bx < nb_[0]; ++bx) {
+          std::uint64_t w = 0;
+          for (int r = 0; r < 16; ++r) {
+            const std::int64_t y = 4 * by + (r & 3), z = 4 * bz + (r >> 2);
+            const std::int64_t bit = 4 * bx + row_bits * (y + 4 * std::int64_t(nb_[1]) * z);
+            const unsigned nib = unsigned(lin_[std::size_t(bit >> 6)] >> (bit & 63)) & 15u;
+            if (nib) w |= scatter_[r][nib];
+          }
+          free_[(std::size_t(bz) * nb_[1] + std::size_t(by)) * nb_[0] + std::size_t(bx)] |= w;
+        }
+  }
+
+  // Word index and bit of an absolute key inside the box.
+  inline void locate(const octomap::OcTreeKey& k, std::size_t& word, int& bit) const {
+    const int x = int(k[0]) - lo_[0], y = int(k[1]) - lo_[1], z = int(k[2]) - lo_[2];
+    word = (std::size_t(z >> 2) * nb_[1] + std::size_t(y >> 2)) * nb_[0] + std::size_t(x >> 2);
+    bit = table_[(x & 3) | ((y & 3) << 2) | ((z & 3) << 4)];
+  }
+  inline void set_free(const octomap::OcTreeKey& k) {
+    std::size_t w;
+    int b;
+    locate(k, w, b);
+    free_[w] |= std::uint64_t(1) << b;
+  }
+  // Returns whether the bit was newly set.
+  inline bool set_occupied(const octomap::OcTreeKey& k) {
+    std::size_t w;
+    int b;
+    locate(k, w, b);
+    const std::uint64_t m = std::uint64_t(1) << b;
+    const bool fresh = !(occ_[w] & m);
+    occ_[w] |= m;
+    return fresh;
+  }
+
+  // Occupied wins over free (OctoMap's computeUpdate); returns the two counts.
+  void finish(std::size_t& n_free, std::size_t& n_occ) {
+    n_free = n_occ = 0;
+    for (std::size_t i = 0; i < free_.size(); ++i) {
+      free_[i] &= ~occ_[i];
+      n_free += std::size_t(__builtin_popcountll(free_[i]));
+      n_occ += std::size_t(__builtin_popcountll(occ_[i]));
+    }
+    build_pyramid();
+  }
+
+  // Flags of the aligned cube of edge 2^level whose lowest key is b.
+  std::uint8_t flags(int level, const int b[3]) const {
+    if (level >= 3) {
+      const Level& l = levels_[std::size_t(level - 3)];
+      int i[3];
+      for (int d = 0; d < 3; ++d) {
+        i[d] = (b[d] >> level) - l.origin[d];
+        if (i[d] < 0 || i[d] >= l.n[d]) return 0;
+      }
+      return l.flags[(std::size_t(i[2]) * l.n[1] + std::size_t(i[1])) * l.n[0] + std::size_t(i[0])];
+    }
+    int x = b[0] - lo_[0], y = b[1] - lo_[1], z = b[2] - lo_[2];
+    if (x < 0 || y < 0 || z < 0 || (x >> 2) >= nb_[0] || (y >> 2) >= nb_[1] || (z >> 2) >= nb_[2]) return 0;
+    const std::size_t w = (std::size_t(z >> 2) * nb_[1] + std::size_t(y >> 2)) * nb_[0] + std::size_t(x >> 2);
+    const std::uint64_t f = free_[w], o = occ_[w];
+    if (level == 2) return word_flags(f, o, ~std::uint64_t(0));
+    if (level == 1) {
+      const int c = ((x >> 1) & 1) | (((y >> 1) & 1) << 1) | (((z >> 1) & 1) << 2);
+      return word_flags(f, o, std::uint64_t(0xff) << (8 * c));
+    }
+    const std::uint64_t m = std::uint64_t(1) << table_[(x & 3) | ((y & 3) << 2) | ((z & 3) << 4)];
+    return word_flags(f, o, m);
+  }
+  bool occupied_leaf(const int b[3]) const {
+    const octomap::OcTreeKey k{static_cast<octomap::key_type>(b[0]), static_cast<octomap::key_type>(b[1]),
+                               static_cast<octomap::key_type>(b[2])};
+    std::size_t w;
+    int bit;
+    locate(k, w, bit);
+    return (occ_[w] >> bit) & 1;
+  }
+
+ private:
+  struct Level {
+    int origin[3], n[3];
+    std::vector<std::uint8_t> flags;
+  };
+  static std::uint8_t word_flags(std::uint64_t f, std::uint64_t o, std::uint64_t mask) {
+    std::uint8_t r = ((f | o) & mask) ? kAny : 0;
+    if ((f & mask) == mask) r |= kAllFree;
+    return r;
+  }
+  void build_pyramid() {
+    levels_.clear();
+    levels_.resize(16 - 3 + 1);
+    for (int level = 3; level <= 16; ++level) {
+      Level& l = levels_[std::size_t(level - 3)];
+      for (int d = 0; d < 3; ++d) {
+        l.origin[d] = lo_[d] >> level;
+        l.n[d] = ((lo_[d] + 4 * nb_[d] - 1) >> level) - l.origin[d] + 1;
+      }
+      l.flags.assign(std::size_t(l.n[0]) * l.n[1] * l.n[2], 0);
+      const int half = 1 << (level - 1);
+      for (int z = 0; z < l.n[2]; ++z)
+        for (int y = 0; y < l.n[1]; ++y)
+          for (int x = 0; x < l.n[0]; ++x) {
+            const int base[3] = {(l.origin[0] + x) << level, (l.origin[1] + y) << level, (l.origin[2] + z) << level};
+            std::uint8_t any = 0, all = kAllFree;
+            for (int c = 0; c < 8; ++c) {
+              const int cb[3] = {base[0] + ((c & 1) ? half : 0), base[1] + ((c & 2) ? half : 0),
+                                 base[2] + ((c & 4) ? half : 0)};
+              const std::uint8_t f = flags(level - 1, cb);
+              any |= f & kAny;
+              all &= f;
+            }
+            l.flags[(std::size_t(z) * l.n[1] + std::size_t(y)) * l.n[0] + std::size_t(x)] = std::uint8_t(any | all);
+          }
+    }
+  }
+
+  int lo_[3] = {0, 0, 0};
+  int nb_[3] = {0, 0, 0};
+  std::vector<std::uint64_t> free_, occ_, lin_;
+  std::vector<Level> levels_;
+  std::array<std::uint8_t, 64> table_{};
+  std::uint64_t scatter_[16][16] = {};
+};
+
+// OctoMap's computeRayKeys (see for_each_ray_key) with the keys as a linear bit index and
+// a branch-free axis choice: the choice is data-dependent and mispredicted about a third of
+// the time, which made the branchy loop ~10 ns per cell.
+void march(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d& origin,
+           const octomap::OcTreeKey& key_origin, const octomap::point3d& end) {
+  const octomap::OcTreeKey key_end = tree.coordToKey(end);
+  if (key_origin == key_end) return;
+  std::uint64_t* bits = box.linear_bits();
+  std::int64_t idx = box.linear(key_origin);
+  bits[idx >> 6] |= std::uint64_t(1) << (idx & 63);
+  octomap::point3d direction = end - origin;
+  const float length = static_cast<float>(direction.norm());
+  direction /= length;
+  const double res = tree.getResolution();
+  double t[3], dt[3];
+  std::int64_t inc[3];
+  const std::int64_t stride[3] = {1, box.nx(), box.nxy()};
+  int remaining = 0;
+  for (unsigned i = 0; i < 3; ++i) {
+    const int step = direction(i) > 0.0 ? 1 : (direction(i) < 0.0 ? -1 : 0);
+    inc[i] = step * stride[i];
+    remaining += std::abs(int(key_end[i]) - int(key_origin[i]));
+    if (step != 0) {
+      double border = tree.keyToCoord(key_origin[i]);
+      border += static_cast<float>(step * res * 0.5);
+      t[i] = (border - origin(i)) / direction(i);
+      dt[i] = res / std::fabs(direction(i));
+    } else {
+      t[i] = std::numeric_limits<double>::max();
+      dt[i] = 0.0;
+    }
+  }
+  double tx = t[0], ty = t[1], tz = t[2];
+  const double dx = dt[0], dy = dt[1], dz = dt[2];
+  const double len = length;
+  // `remaining` steps reach the end cell, which is not marked; OctoMap also stops once the
+  // travelled distance passes the ray's length.
+  for (int s = 1; s < remaining; ++s) {
+    const bool xy = tx < ty, xz = tx < tz, yz = ty < tz;
+    const bool sx = xy & xz, sy = !xy & yz, sz = !(sx | sy);
+    tx += sx ? dx : 0.0;
+    ty += sy ? dy : 0.0;
+    tz += sz ? dz : 0.0;
+    idx += (sx ? inc[0] : 0) + (sy ? inc[1] : 0) + (sz ? inc[2] : 0);
+    if (std::min(std::min(tx, ty), tz) > len) break;
+    bits[idx >> 6] |= std::uint64_t(1) << (idx & 63);
+  }
+}
+
+// The same line walked from the end cell back toward the origin, marking cells until the
+// origin's or until `stop` cells in a row were already marked: near the camera the rays of
+// one frame are far denser than the cells, so the rest of the way was marked by the rays
+// cast before (the outline rays, cast in full, cover the frustum's edges).
+void march_back(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d& origin,
+                const octomap::OcTreeKey& key_origin, const octomap::point3d& end, int stop) {
+  const octomap::OcTreeKey key_end = tree.coordToKey(end);
+  if (key_origin == key_end) return;
+  std::uint64_t* bits = box.brick_bits();
+  const std::uint8_t* table = box.morton_table();
+  const std::size_t nbx = std::size_t(box.nbx()), nby = std::size_t(box.nby());
+  int c[3];
+  box.local(key_end, c);
+  octomap::point3d direction = origin - end;
+  const float length = static_cast<float>(direction.norm());
+  direction /= length;
+  const double res = tree.getResolution();
+  double t[3], dt[3];
+  int step[3];
+  int remaining = 0;
+  for (unsigned i = 0; i < 3; ++i) {
+    step[i] = direction(i) > 0.0 ? 1 : (direction(i) < 0.0 ? -1 : 0);
+    remaining += std::abs(int(key_end[i]) - int(key_origin[i]));
+    if (step[i] != 0) {
+      double border = tree.keyToCoord(key_end[i]);
+      border += static_cast<float>(step[i] * res * 0.5);
+      t[i] = (border - end(i)) / direction(i);
+      dt[i] = res / std::fabs(direction(i));
+    } else {
+      t[i] = std::numeric_limits<double>::max();
+      dt[i] = 0.0;
+    }
+  }
+  double tx = t[0], ty = t[1], tz = t[2];
+  const double dx = dt[0], dy = dt[1], dz = dt[2];
+  int x = c[0], y = c[1], z = c[2];
+  int run = 0;
+  for (int s = 1; s <= remaining; ++s) {
+    const bool xy = tx < ty, xz = tx < tz, yz = ty < tz;
+    const bool sx = xy & xz, sy = !xy & yz, sz = !(sx | sy);
+    tx += sx ? dx : 0.0;
+    ty += sy ? dy : 0.0;
+    tz += sz ? dz : 0.0;
+    x += sx ? step[0] : 0;
+    y += sy ? step[1] : 0;
+    z += sz ? step[2] : 0;
+    std::uint64_t& word = bits[(std::size_t(z >> 2) * nby + std::size_t(y >> 2)) * nbx + std::size_t(x >> 2)];
+    const std::uint64_t m = std::uint64_t(1) << table[(x & 3) | ((y & 3) << 2) | ((z & 3) << 4)];
+    if (word & m) {
+      if (++run >= stop) return;
+    } else {
+      word |= m;
+      run = 0;
+    }
+  }
+}
+
+class Writer {
+ public:
+  Writer(octomap::OcTree& tree, const KeyBox& box)
+      : tree_(tree), box_(box), hit_(tree.getProbHitLog()), miss_(tree.getProbMissLog()) {}
+
+  // Node of the cube (level, b); `fresh` when just created (no children, value 0).
+  void visit(octomap::OcTreeNode* node, int level, const int b[3], bool fresh) {
+    if (level == 0) {
+      tree_.updateNodeLogOdds(node, box_.occupied_leaf(b) ? hit_ : miss_);
+      return;
+    }
+    const std::uint8_t f = box_.flags(level, b);
+    const bool leaf = !tree_.nodeHasChildren(node);
+    if ((f & kAllFree) && leaf) {
+      // Every cell of the cube gets one miss and they all start equal: OctoMap would set
+      // them one by one and prune them back into this node.
+      tree_.updateNodeLogOdds(node, miss_);
+      return;
+    }
+    if (leaf && !fresh) tree_.expandNode(node);  // a pruned leaf: its children inherit its value
+    const int half = 1 << (level - 1);
+    for (unsigned c = 0; c < 8; ++c) {
+      const int cb[3] = {b[0] + ((c & 1) ? half : 0), b[1] + ((c & 2) ? half : 0), b[2] + ((c & 4) ? half : 0)};
+      if (!(box_.flags(level - 1, cb) & kAny)) continue;
+      if (tree_.nodeChildExists(node, c)) {
+        visit(tree_.getNodeChild(node, c), level - 1, cb, false);
+      } else {
+        octomap::OcTreeNode* child = tree_.createNodeChild(node, c);
+        child->setLogOdds(0.0f);
+        visit(child, level - 1, cb, true);
+      }
+    }
+    if (!tree_.pruneNode(node)) node->updateOccupancyChildren();
+  }
+
+ private:
+  octomap::OcTree& tree_;
+  const KeyBox& box_;
+  const float hit_, miss_;
+};
+
+}  // namespace
+
+octomap::OcTreeNode* ensure_root(octomap::OcTree& tree, bool* created) {
+  octomap::OcTreeNode*& root = TreeAccess::root_of(tree);
+  if (created) *created = !root;
+  if (!root) {
+    root = new octomap::OcTreeNode();
+    root->setLogOdds(0.0f);
+    ++TreeAccess::size_of(tree);
+    TreeAccess::size_changed_of(tree) = true;
+  }
+  return root;
+}
+
+FastScanCounts fast_insert(octomap::OcTree& tree, const float* xyz, std::size_t n,
+                           const octomap::point3d& origin, double max_range, int early_stop,
+                           const Organized& image) {
+  const std::vector<std::uint8_t>& outline = image.outline;
+  FastScanCounts out;
+  // Endpoints (cut at max_range as computeUpdate does) and their key bounds.
+  std::vector<octomap::point3d> ends(n);
+  std::vector<std::uint8_t> hit(n, 1);
+  const octomap::OcTreeKey ko = tree.coordToKey(origin);
+  int lo[3] = {ko[0], ko[1], ko[2]}, hi[3] = {ko[0], ko[1], ko[2]};
+  for (std::size_t i = 0; i < n; ++i) {
+    octomap::point3d p(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+    if (max_range >= 0.0 && (p - origin).norm() > max_range) {
+      const octomap::point3d dir = (p - origin).normalized();
+      p = origin + dir * static_cast<float>(max_range);
+      hit[i] = 0;
+    }
+    ends[i] = p;
+    const octomap::OcTreeKey k = tree.coordToKey(p);
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::min(lo[d], int(k[d]));
+      hi[d] = std::max(hi[d], int(k[d]));
+    }
+  }
+  KeyBox box;
+  if (!box.reset(lo, hi)) return out;
+  for (std::size_t i = 0; i < n; ++i)
+    if (hit[i]) box.set_occupied(tree.coordToKey(ends[i]));
+  // Outline rays (and every ray without early stopping) in full first, then the others.
+  const bool all_full = early_stop <= 0 || outline.size() != n;
+  for (std::size_t i = 0; i < n; ++i)
+    if (all_full || outline[i]) {
+      ++out.rays;
+      march(box, tree, origin, ko, ends[i]);
+    }
+  box.gather_linear();
+  if (!all_full)
+    for (std::size_t i = 0; i < n; ++i)
+      if (!outline[i]) {
+        ++out.rays;
+        march_back(box, tree, origin, ko, ends[i], early_stop);
+      }
+  box.finish(out.free_cells, out.occupied_cells);
+  if (out.free_cells + out.occupied_cells > 0) {
+    const int root_base[3] = {0, 0, 0};
+    bool fresh = false;
+    octomap::OcTreeNode* root = ensure_root(tree, &fresh);
+    Writer(tree, box).visit(root, static_cast<int>(tree.getTreeDepth()), root_base, fresh);
+  }
+  out.done = true;
+  return out;
+}
+
+}  // namespace pretouch::mapping::detail

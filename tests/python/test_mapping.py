@@ -1,0 +1,118 @@
+"""pretouch.mapping: parameters, the Kinect inverse model on a simulated frame, misuse."""
+
+import threading
+
+import numpy as np
+import pytest
+
+from pretouch.errors import ConcurrentUseError, InputError
+from pretouch.mapping import MapParams, OccupancyMap
+from pretouch.world import KinectCamera, load_scene
+
+SCENES = __import__("pathlib").Path(__file__).resolve().parents[2] / "scenes"
+
+
+@pytest.fixture(scope="module")
+def press_frame():
+    scene = load_scene(SCENES / "coffee_press.toml")
+    pose = scene.camera_pose()
+    frame = KinectCamera().capture(scene.build_world(), pose, seed=3)
+    return frame.world_points(), pose[:3, 3]
+
+
+def test_defaults_are_the_thesis_text_and_deployed_is_a_preset():
+    p = MapParams()
+    assert (p.resolution, p.kinect_hit, p.kinect_miss) == (0.005, 0.7, 0.4)
+    assert (p.pretouch_hit, p.pretouch_miss, p.pretouch_range) == (0.95, 0.48, 0.004)
+    assert (p.lambda_occ, p.lambda_trans, p.prior_formula) == (4.0, 4.0, "set")
+    assert not p.threshold_inclusive
+    d = MapParams.preset("deployed")
+    assert (d.kinect_hit, d.kinect_miss, d.pretouch_hit, d.pretouch_miss) == (0.9, 0.2, 0.9, 0.4)
+    assert (d.lambda_occ, d.lambda_trans, d.prior_formula) == (2.0, 4.0, "add_log_odds")
+    assert (d.clamping_min, d.clamping_max, d.threshold_inclusive) == (0.12, 0.97, True)
+    assert MapParams.preset_names() == ["thesis", "deployed"]
+    with pytest.raises(InputError, match="name must be one of 'thesis', 'deployed', got 'pr2'"):
+        MapParams.preset("pr2")
+
+
+@pytest.mark.parametrize("field, value", [("resolution", 0.0), ("kinect_hit", 0.4), ("kinect_miss", 0.6),
+                                          ("pretouch_hit", 1.0), ("pretouch_miss", 0.0), ("lambda_occ", -1.0),
+                                          ("lambda_trans", float("nan")), ("clamping_min", 0.6),
+                                          ("pretouch_miss_every", 0), ("early_stop", -1),
+                                          ("prior_formula", "max"), ("insert_method", "gpu")])
+def test_each_field_is_validated_by_name(field, value):
+    with pytest.raises(ValueError, match=f"^{field} must be"):
+        MapParams(**{field: value})
+
+
+def test_map_takes_params_and_the_tree_uses_them():
+    m = OccupancyMap(MapParams.preset("deployed"))
+    m.insert_scan(np.array([[0.5, 0.0, 0.0]]), origin=(0.0, 0.0, 0.0))
+    np.testing.assert_allclose(m.probability(np.array([[0.5, 0.0, 0.0], [0.25, 0.0, 0.0]])), [0.9, 0.2], atol=1e-6)
+
+
+def test_fast_path_agrees_with_octomap_on_a_simulated_kinect_frame(press_frame):
+    points, eye = press_frame
+    assert np.isnan(points).any()  # the glass and the floor beyond the table return nothing
+    reference = OccupancyMap(MapParams(insert_method="octomap"))
+    ref_stats = reference.insert_scan(points, eye)
+    fast = OccupancyMap(MapParams())
+    stats = fast.insert_scan(points, eye)
+    assert (ref_stats.method, stats.method) == ("octomap", "fast")
+    assert stats.no_return == np.isnan(points[..., 0]).sum()
+    c = OccupancyMap.compare(reference, fast)
+    assert c.known_cells > 1_000_000
+    assert c.agreement >= 0.995, c.counts
+    # The occupied cells are the end cells in both maps.
+    assert c.counts[2, 2] == stats.occupied_cells and c.counts[2, :2].sum() + c.counts[:2, 2].sum() == 0
+    exact = OccupancyMap(MapParams(early_stop=0))
+    exact.insert_scan(points, eye)
+    assert OccupancyMap.compare(reference, exact).agreement == 1.0
+
+
+def test_nan_rows_only_in_organized_clouds():
+    m = OccupancyMap(MapParams())
+    with pytest.raises(InputError, match="points must be finite .*NaN in row 1"):
+        m.insert_scan(np.array([[0.5, 0.0, 0.0], [np.nan, 0.0, 0.0]]), origin=(0, 0, 0))
+    organized = np.full((2, 2, 3), np.nan)
+    organized[0, 0] = (0.5, 0.0, 0.0)
+    s = m.insert_scan(organized, origin=(0, 0, 0))
+    assert (s.points, s.no_return) == (1, 3)
+    with pytest.raises(ValueError, match=r"points must have shape \(N, 3\) or \(H, W, 3\), got shape \(4,\)"):
+        m.insert_scan(np.zeros(4), origin=(0, 0, 0))
+
+
+def test_points_outside_the_key_range_are_an_input_error_naming_it():
+    m = OccupancyMap(MapParams())
+    with pytest.raises(InputError, match=r"points must be within OctoMap's key range \[-163.84, 163.84\) m"):
+        m.insert_scan(np.array([[0.0, 0.0, 750.0]]), origin=(0, 0, 0))  # a table in millimetres
+    assert m.leaf_count == 0
+    with pytest.raises(InputError, match=r"unknown must be in \[0, 1\], got 5"):
+        m.probability(np.zeros((1, 3)), unknown=5)
+
+
+def test_insert_scan_from_four_threads_refuses_instead_of_corrupting(press_frame):
+    points, eye = press_frame
+    m = OccupancyMap(MapParams())
+    outcomes, barrier = [], threading.Barrier(4)
+
+    def worker():
+        barrier.wait()
+        for _ in range(2):
+            try:
+                m.insert_scan(points, eye)
+                outcomes.append("ok")
+            except ConcurrentUseError:
+                outcomes.append("refused")
+
+    threads = [threading.Thread(target=worker) for _ in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    n_ok = outcomes.count("ok")
+    assert len(outcomes) == 8 and n_ok >= 1
+    sequential = OccupancyMap(MapParams())
+    for _ in range(n_ok):
+        sequential.insert_scan(points, eye)
+    assert OccupancyMap.compare(m, sequential).agreement == 1.0
