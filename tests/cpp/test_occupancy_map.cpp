@@ -45,3 +45,10 @@ TEST(OccupancyMap, BinaryRoundTripReadableByOctomap) {
   EXPECT_GT(back.probability({0.3, 0.1, 0.0}), 0.5);
   EXPECT_THROW(OccupancyMap::read_binary(temp_path("does_not_exist.bt")), std::invalid_argument);
 }
+
+TEST(OccupancyMap, APointOnACellBoundaryReadsTheCellItWasWrittenTo) {
+  OccupancyMap map(0.005);
+  const Point3 p{0.05, 0.0454, 0.84};  // z = 168 cells exactly
+  map.add_log_odds(p, 1.0);
+  EXPECT_NEAR(map.probability(p, 0.25), 1.0 / (1.0 + std::exp(-1.0)), 1e-6);
+}

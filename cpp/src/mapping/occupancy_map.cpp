@@ -231,9 +231,11 @@ void OccupancyMap::probabilities(const double* xyz, std::size_t n, double unknow
   for (std::size_t i = 0; i < n; ++i) {
     const Point3 p{xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]};
     require_point("points", p);
+    // Through float coordinates, as every update (OctoMap's point3d) goes: a point on a cell
+    // boundary then finds the cell it was inserted into.
     octomap::OcTreeKey key;
     const octomap::OcTreeNode* node = nullptr;
-    if (tree_->coordToKeyChecked(p.x, p.y, p.z, key)) node = tree_->search(key);
+    if (tree_->coordToKeyChecked(octomap::point3d(float(p.x), float(p.y), float(p.z)), key)) node = tree_->search(key);
     out[i] = node ? node->getOccupancy() : unknown;
   }
 }

@@ -238,10 +238,31 @@ PriorStats OccupancyMap::apply_transparency_prior(const Point3& origin, const Pl
   };
   std::unordered_set<std::uint64_t> shadow_cells;
   const point3d o(float(origin.x), float(origin.y), float(origin.z));
+  // World corners of the key box, for clipping each shadow ray before walking it.
+  double box_lo[3], box_hi[3];
+  for (int d = 0; d < 3; ++d) {
+    box_lo[d] = tree_->keyToCoord(octomap::key_type(std::max(lo[d], 0))) - 0.5 * res;
+    box_hi[d] = tree_->keyToCoord(octomap::key_type(std::min(hi[d], 65535))) + 0.5 * res;
+  }
   for (const Point3& q : shadow_points) {
     const point3d p(float(q.x), float(q.y), float(q.z));
     ++stats.rays;
-    detail::for_each_ray_key(*tree_, o, p, [&](const OcTreeKey& k) {
+    // Slab clipping of o -> p to the box: only that stretch can hold cells that matter.
+    double t0 = 0.0, t1 = 1.0;
+    for (int d = 0; d < 3 && t0 <= t1; ++d) {
+      const double a = o(d), b = p(d) - o(d);
+      if (b == 0.0) {
+        if (a < box_lo[d] || a > box_hi[d]) t1 = -1.0;
+        continue;
+      }
+      double ta = (box_lo[d] - a) / b, tb = (box_hi[d] - a) / b;
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+    }
+    if (t0 > t1) continue;
+    const point3d entry = o + (p - o) * float(std::max(0.0, t0 - 1e-6));
+    detail::for_each_ray_key(*tree_, entry, p, [&](const OcTreeKey& k) {
       if (inside(k)) shadow_cells.insert(pack(k));
       return true;
     });

@@ -1,0 +1,96 @@
+"""A pretouch probe's readings, from :func:`pretouch.world.approach`, for the map.
+
+Each seashell reading becomes a pipe-opening position and axis in the world (the wrist at
+the reading's time, through :func:`pretouch.world.seashell_geometry`), whether it detected
+(frequency below the sensor's threshold) and a distance from a Hz -> m sensor model (the
+closed-open pipe's h(f0) by default; any callable, e.g. a fitted
+:class:`pretouch.experiments.calibration.SensorCalibration`'s ``distance``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ..acoustics import Pipe
+from ..world.sensors import seashell_geometry
+
+__all__ = ["ProbeReadings", "insert_probe", "probe_readings"]
+
+
+@dataclass
+class ProbeReadings:
+    """Per reading k: ``origins`` (K, 3) [m], ``axes`` (K, 3) unit, ``detected`` (K,) bool,
+    ``distances`` (K,) [m] (inf where the model gives none), ``time`` (K,) [s],
+    ``frequency`` (K,) [Hz]."""
+
+    origins: np.ndarray
+    axes: np.ndarray
+    detected: np.ndarray
+    distances: np.ndarray
+    time: np.ndarray
+    frequency: np.ndarray
+
+
+def pipe_distance(pipe: Pipe | None = None) -> Callable[[np.ndarray], np.ndarray]:
+    """Hz -> m through the pipe's h(f0); inf at or above the open pipe's f0, NaN stays NaN."""
+    pipe = pipe or Pipe()
+    f_open = float(pipe.resonance_frequency(1.0))  # h = 1 m: the open pipe
+
+    def model(frequency: np.ndarray) -> np.ndarray:
+        f = np.asarray(frequency, float)
+        out = np.full(f.shape, np.inf)
+        ok = np.isfinite(f) & (f > 0) & (f < f_open * (1 - 1e-9))
+        if ok.any():
+            out[ok] = pipe.distance(f[ok])
+        out[~np.isfinite(f)] = np.nan
+        return out
+
+    return model
+
+
+def probe_readings(motion, world, opening: float | None = None, left: bool = True, gripper=None,
+                   distance_model: Callable | None = None) -> ProbeReadings:
+    """Pipe poses, detections and distances of a motion's seashell readings.
+
+    Parameters
+    ----------
+    motion : Motion
+        From :func:`pretouch.world.approach` with a seashell sensor.
+    world : World
+    opening : float, optional
+        Pad separation [m]; the motion's own by default.
+    left : bool
+        The fingertip that carries the sensor (the sensor's ``left``).
+    gripper : Gripper, optional
+    distance_model : callable, optional
+        Frequency [Hz] -> distance [m]; :func:`pipe_distance` by default.
+
+    Returns
+    -------
+    ProbeReadings
+    """
+    if "seashell" not in motion.logs:
+        raise ValueError("motion must have a 'seashell' log (approach with a SeashellSensor)")
+    log = motion.logs["seashell"]
+    t = np.asarray(log["time"], float)
+    wrists = np.asarray(motion.wrist, float)
+    origins, axes = np.empty((len(t), 3)), np.empty((len(t), 3))
+    for k, tk in enumerate(t):
+        wrist = wrists[0].copy()
+        for d in range(3):  # a straight motion: translation interpolated, orientation fixed
+            wrist[d, 3] = np.interp(tk, motion.time, wrists[:, d, 3])
+        op = float(np.interp(tk, motion.time, motion.opening)) if opening is None else opening
+        g = seashell_geometry(world, wrist, op, left=left, gripper=gripper)
+        origins[k], axes[k] = g["origin"], g["direction"]
+    freq = np.asarray(log["frequency"], float)
+    dist = (distance_model or pipe_distance())(freq)
+    return ProbeReadings(origins, axes, np.asarray(log["detected"], bool), np.asarray(dist, float), t, freq)
+
+
+def insert_probe(occupancy_map, readings: ProbeReadings):
+    """Applies the pretouch inverse sensor model for every reading; returns ProbeStats."""
+    d = np.where(np.isfinite(readings.distances), readings.distances, 0.0)
+    return occupancy_map.insert_pretouch(readings.origins, readings.axes, readings.detected.astype(float), d)
