@@ -68,6 +68,7 @@ bench: build
 	$(PY) benchmarks/bench_dsp.py
 	$(PY) benchmarks/bench_camera.py
 	$(PY) benchmarks/bench_table31.py
+	$(PY) benchmarks/bench_map.py
 
 clean:
 	rm -rf build out

@@ -224,7 +224,10 @@ void pybind_mapping(py::module_& m) {
             const double r = max_range.cast<double>();
             std::vector<Point3> pts(n);
             for (std::size_t i = 0; i < n; ++i) pts[i] = {p.data()[3 * i], p.data()[3 * i + 1], p.data()[3 * i + 2]};
-            if (organized) throw std::invalid_argument("max_range: set MapParams.max_range for organized clouds");
+            if (organized)
+              throw std::invalid_argument(
+                  "max_range must be None for an organized (H, W, 3) cloud (set MapParams.max_range), got " +
+                  std::to_string(r));
             py::gil_scoped_release release;
             return map.insert_scan(pts, origin, r);
           },

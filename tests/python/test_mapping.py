@@ -82,6 +82,18 @@ def test_nan_rows_only_in_organized_clouds():
         m.insert_scan(np.zeros(4), origin=(0, 0, 0))
 
 
+def test_empty_and_all_nan_clouds_change_nothing():
+    m = OccupancyMap(MapParams())
+    s = m.insert_scan(np.zeros((0, 3)), origin=(0, 0, 0))
+    assert (s.points, s.free_cells, m.leaf_count) == (0, 0, 0)
+    s = m.insert_scan(np.full((4, 5, 3), np.nan), origin=(0, 0, 0))
+    assert (s.points, s.no_return, m.leaf_count) == (0, 20, 0)
+    with pytest.raises(ValueError, match="max_range must be None for an organized"):
+        m.insert_scan(np.full((4, 5, 3), np.nan), origin=(0, 0, 0), max_range=2.0)
+    with pytest.raises(ValueError, match="origin must have 3 coordinates"):
+        m.insert_scan(np.zeros((1, 3)), origin=(0, 0))
+
+
 def test_points_outside_the_key_range_are_an_input_error_naming_it():
     m = OccupancyMap(MapParams())
     with pytest.raises(InputError, match=r"points must be within OctoMap's key range \[-163.84, 163.84\) m"):
