@@ -231,7 +231,30 @@ void pybind_mapping(py::module_& m) {
             py::gil_scoped_release release;
             return map.insert_scan(pts, origin, r);
           },
-          py::arg("points"), py::arg("origin"), py::arg("max_range") = py::none())
+          py::arg("points"), py::arg("origin"), py::arg("max_range") = py::none(),
+          R"doc(Kinect inverse sensor model: integrates one frame.
+
+Parameters
+----------
+points : ndarray, shape (N, 3) or (H, W, 3)
+    End points, world frame [m]. An organized (H, W, 3) cloud may hold NaN rows (no return:
+    nothing is updated); an (N, 3) cloud must be finite.
+origin : array_like, shape (3,)
+    Sensor origin [m].
+max_range : float, optional
+    Beams longer than this [m] are cut there and give no hit ((N, 3) clouds only;
+    MapParams.max_range otherwise).
+
+Returns
+-------
+ScanStats
+
+Raises
+------
+InputError
+    A bad array, or a point outside OctoMap's key range (named with its row).
+ConcurrentUseError
+    Another thread is using the map.)doc")
       .def(
           "apply_occlusion_prior",
           [](OccupancyMap& map, const py::handle& origin, const py::handle& table, const py::handle& object_points) {
@@ -241,7 +264,21 @@ void pybind_mapping(py::module_& m) {
             py::gil_scoped_release release;
             return map.apply_occlusion_prior(o, t, obj);
           },
-          py::arg("origin"), py::arg("table"), py::arg("object_points"))
+          py::arg("origin"), py::arg("table"), py::arg("object_points"),
+          R"doc(Occlusion prior, eq. (5.1), behind the object's occupied cells along the camera rays.
+
+Parameters
+----------
+origin : array_like, shape (3,)
+    Camera centre [m].
+table : array_like, shape (4,)
+    (a, b, c, d) of a x + b y + c z + d = 0, normal toward the camera.
+object_points : ndarray, shape (M, 3)
+    The object's sensed points [m].
+
+Returns
+-------
+PriorStats)doc")
       .def(
           "apply_transparency_prior",
           [](OccupancyMap& map, const py::handle& origin, const py::handle& table, const py::handle& object_points,
@@ -253,7 +290,24 @@ void pybind_mapping(py::module_& m) {
             py::gil_scoped_release release;
             return map.apply_transparency_prior(o, t, obj, sh);
           },
-          py::arg("origin"), py::arg("table"), py::arg("object_points"), py::arg("shadow_points"))
+          py::arg("origin"), py::arg("table"), py::arg("object_points"), py::arg("shadow_points"),
+          R"doc(Transparency prior, eq. (5.2): shadow-ray cells that the up/down rays of the object's
+occupied cells cross.
+
+Parameters
+----------
+origin : array_like, shape (3,)
+    Camera centre [m].
+table : array_like, shape (4,)
+    Table plane, normal toward the camera.
+object_points : ndarray, shape (M, 3)
+    The object's sensed points [m].
+shadow_points : ndarray, shape (K, 3)
+    Table points that should have been seen but were not [m].
+
+Returns
+-------
+PriorStats)doc")
       .def(
           "insert_pretouch",
           [](OccupancyMap& map, const py::handle& origins, const py::handle& axes, const py::handle& detected,
@@ -267,7 +321,23 @@ void pybind_mapping(py::module_& m) {
             const std::vector<double> dd(dist.data(), dist.data() + dist.size());
             return map.insert_pretouch(o, a, dv, dd);
           },
-          py::arg("origins"), py::arg("axes"), py::arg("detected"), py::arg("distances"))
+          py::arg("origins"), py::arg("axes"), py::arg("detected"), py::arg("distances"),
+          R"doc(Pretouch inverse sensor model over a probe's readings.
+
+Parameters
+----------
+origins : ndarray, shape (K, 3)
+    Pipe opening per reading [m].
+axes : ndarray, shape (K, 3)
+    Pipe axis per reading (normalised here).
+detected : array_like, shape (K,)
+    Non-zero where the reading detected.
+distances : array_like, shape (K,)
+    Measured distance [m] (used where detected; clamped to [0, pretouch_range]).
+
+Returns
+-------
+ProbeStats)doc")
       .def(
           "add_log_odds",
           [](OccupancyMap& map, const py::handle& point, double log_odds) {
@@ -282,7 +352,9 @@ void pybind_mapping(py::module_& m) {
             map.probabilities(p.data(), static_cast<std::size_t>(p.shape(0)), unknown, out.mutable_data());
             return out;
           },
-          py::arg("points"), py::arg("unknown") = 0.5)
+          py::arg("points"), py::arg("unknown") = 0.5,
+          R"doc(Occupancy probability of the cells holding ``points`` ((N, 3) [m]) as an (N,) array;
+``unknown`` (in [0, 1]) for cells never observed.)doc")
       .def(
           "probabilistic_cloud",
           [](const OccupancyMap& map, const py::object& threshold, const py::object& inclusive) {
@@ -290,10 +362,15 @@ void pybind_mapping(py::module_& m) {
             const bool inc = inclusive.is_none() ? map.params().threshold_inclusive : inclusive.cast<bool>();
             return map.probabilistic_cloud(t, inc);
           },
-          py::arg("threshold") = py::none(), py::arg("inclusive") = py::none())
+          py::arg("threshold") = py::none(), py::arg("inclusive") = py::none(),
+          R"doc(Cells with p > threshold (>= with ``inclusive``) at the finest resolution: ``centers``
+(M, 3) [m] and ``probability`` (M,). Defaults from the map's MapParams.)doc")
       .def("write_binary", &OccupancyMap::write_binary, py::arg("path"))
-      .def_static("read_binary", &OccupancyMap::read_binary, py::arg("path"))
+      .def_static("read_binary", &OccupancyMap::read_binary, py::arg("path"),
+                  "Reads an OctoMap .bt file (occupied / free only); parameters are MapParams() with its resolution.")
       .def("write_full", &OccupancyMap::write_full, py::arg("path"))
-      .def_static("read_full", &OccupancyMap::read_full, py::arg("path"))
-      .def_static("compare", &OccupancyMap::compare, py::arg("a"), py::arg("b"));
+      .def_static("read_full", &OccupancyMap::read_full, py::arg("path"),
+                  "Reads an OctoMap .ot file (log-odds kept); parameters are MapParams() with the file's resolution.")
+      .def_static("compare", &OccupancyMap::compare, py::arg("a"), py::arg("b"),
+                  "Cell-by-cell states of two maps of one resolution (MapComparison).");
 }

@@ -1,5 +1,6 @@
 #include "pretouch/mapping/map_params.hpp"
 
+#include <cmath>
 #include <string>
 
 #include "pretouch/common/check.hpp"

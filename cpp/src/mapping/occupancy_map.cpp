@@ -3,6 +3,7 @@
 #include <octomap/AbstractOcTree.h>
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>

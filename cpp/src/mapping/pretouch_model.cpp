@@ -2,6 +2,7 @@
 // range along the pipe axis.
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 

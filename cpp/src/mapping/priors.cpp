@@ -1,6 +1,7 @@
 // The occlusion and transparency priors of thesis 5.3.2-5.3.3 (eqs. 5.1-5.2) on the map.
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <unordered_map>

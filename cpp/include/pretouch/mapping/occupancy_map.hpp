@@ -151,7 +151,8 @@ class OccupancyMap {
   /// Number of leaf nodes stored.
   std::size_t leaf_count() const;
 
-  /// OctoMap's binary .bt (maximum-likelihood occupancy: probabilities are lost).
+  /// OctoMap's binary .bt (maximum-likelihood occupancy: probabilities are lost). The read
+  /// functions return maps with MapParams() except the file's resolution.
   void write_binary(const std::string& path) const;
   static OccupancyMap read_binary(const std::string& path);
   /// OctoMap's full .ot (keeps each cell's log-odds: octovis shows the priors).
