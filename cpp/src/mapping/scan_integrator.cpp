@@ -43,7 +43,9 @@ class KeyBox {
     const std::size_t words = std::size_t(nb_[0]) * nb_[1] * nb_[2];
     free_.assign(words, 0);
     occ_.assign(words, 0);
-    lin_.assign(words, 0);  // the same number of bits, x fastest
+    // Rows padded to whole words, so that a word never straddles two rows.
+    row_words_ = (std::size_t(4) * nb_[0] + 63) / 64;
+    lin_.assign(row_words_ * 16 * std::size_t(nb_[1]) * nb_[2], 0);
     for (int i = 0; i < 64; ++i) table_[i] = std::uint8_t(morton_bit(i & 3, (i >> 2) & 3, (i >> 4) & 3));
     // nibble (4 cells along x) of row (y, z) in a brick -> its bits in the Morton word
     for (int row = 0; row < 16; ++row)
@@ -58,8 +60,8 @@ class KeyBox {
 
   // Linear layout for the ray marching: bit x + nx (y + ny z) of the box, so that a step
   // along an axis is a constant increment of the index.
-  std::int64_t nx() const { return 4 * std::int64_t(nb_[0]); }
-  std::int64_t nxy() const { return 16 * std::int64_t(nb_[0]) * nb_[1]; }
+  std::int64_t nx() const { return 64 * std::int64_t(row_words_); }
+  std::int64_t nxy() const { return nx() * 4 * std::int64_t(nb_[1]); }
   std::int64_t linear(const octomap::OcTreeKey& k) const {
     return (int(k[0]) - lo_[0]) + nx() * ((int(k[1]) - lo_[1]) + 4 * std::int64_t(nb_[1]) * (int(k[2]) - lo_[2]));
   }
@@ -75,22 +77,22 @@ class KeyBox {
     for (int d = 0; d < 3; ++d) out[d] = int(k[d]) - lo_[d];
   }
 
-  // Moves the linear free bits into the brick words (rows of 4 bits never straddle a word:
-  // rows start at multiples of 4 bits).
+  // Moves the linear free bits into the brick words, visiting only the non-zero words (a
+  // frame's rays fill a small part of a box that long rays make large).
   void gather_linear() {
-    const std::int64_t row_bits = nx();
-    for (int bz = 0; bz < nb_[2]; ++bz)
-      for (int by = 0; by < nb_[1]; ++by)
-        for (int bx = 0; bx < nb_[0]; ++bx) {
-          std::uint64_t w = 0;
-          for (int r = 0; r < 16; ++r) {
-            const std::int64_t y = 4 * by + (r & 3), z = 4 * bz + (r >> 2);
-            const std::int64_t bit = 4 * bx + row_bits * (y + 4 * std::int64_t(nb_[1]) * z);
-            const unsigned nib = unsigned(lin_[std::size_t(bit >> 6)] >> (bit & 63)) & 15u;
-            if (nib) w |= scatter_[r][nib];
-          }
-          free_[(std::size_t(bz) * nb_[1] + std::size_t(by)) * nb_[0] + std::size_t(bx)] |= w;
-        }
+    const std::size_t rows_y = 4 * std::size_t(nb_[1]);
+    for (std::size_t w = 0; w < lin_.size(); ++w) {
+      std::uint64_t bits = lin_[w];
+      if (!bits) continue;
+      const std::size_t row = w / row_words_, x0 = 64 * (w % row_words_);
+      const std::size_t y = row % rows_y, z = row / rows_y;
+      const int r = int((y & 3) | ((z & 3) << 2));
+      const std::size_t base = ((z >> 2) * std::size_t(nb_[1]) + (y >> 2)) * std::size_t(nb_[0]);
+      for (int j = 0; bits; ++j, bits >>= 4) {
+        const unsigned nib = unsigned(bits) & 15u;
+        if (nib) free_[base + ((x0 >> 2) + std::size_t(j))] |= scatter_[r][nib];
+      }
+    }
   }
 
   // Word index and bit of an absolute key inside the box.
@@ -179,6 +181,26 @@ class KeyBox {
         l.n[d] = ((lo_[d] + 4 * nb_[d] - 1) >> level) - l.origin[d] + 1;
       }
       l.flags.assign(std::size_t(l.n[0]) * l.n[1] * l.n[2], 0);
+      if (level == 3) {
+        // One pass over the brick words: OR of "any", and a count of uniformly free bricks
+        // (all eight inside the box and free makes the 8^3 cube uniform).
+        std::vector<std::uint8_t> uniform(l.flags.size(), 0);
+        for (int bz = 0; bz < nb_[2]; ++bz)
+          for (int by = 0; by < nb_[1]; ++by)
+            for (int bx = 0; bx < nb_[0]; ++bx) {
+              const std::size_t w = (std::size_t(bz) * nb_[1] + std::size_t(by)) * nb_[0] + std::size_t(bx);
+              const std::uint8_t f = word_flags(free_[w], occ_[w], ~std::uint64_t(0));
+              if (!f) continue;
+              const int x = (((lo_[0] >> 2) + bx) >> 1) - l.origin[0], y = (((lo_[1] >> 2) + by) >> 1) - l.origin[1],
+                        z = (((lo_[2] >> 2) + bz) >> 1) - l.origin[2];
+              const std::size_t i = (std::size_t(z) * l.n[1] + std::size_t(y)) * l.n[0] + std::size_t(x);
+              l.flags[i] |= kAny;
+              if (f & kAllFree) ++uniform[i];
+            }
+        for (std::size_t i = 0; i < uniform.size(); ++i)
+          if (uniform[i] == 8) l.flags[i] |= kAllFree;
+        continue;
+      }
       const int half = 1 << (level - 1);
       for (int z = 0; z < l.n[2]; ++z)
         for (int y = 0; y < l.n[1]; ++y)
@@ -200,6 +222,7 @@ class KeyBox {
   int lo_[3] = {0, 0, 0};
   int nb_[3] = {0, 0, 0};
   std::vector<std::uint64_t> free_, occ_, lin_;
+  std::size_t row_words_ = 0;
   std::vector<Level> levels_;
   std::array<std::uint8_t, 64> table_{};
   std::uint64_t scatter_[16][16] = {};
@@ -392,8 +415,11 @@ FastScanCounts fast_insert(octomap::OcTree& tree, const float* xyz, std::size_t 
   }
   KeyBox box;
   if (!box.reset(lo, hi)) return out;
+  // first[i]: the first point to end in its cell. A later point of the same end cell walks
+  // back beside a ray that covered nearly all of its cells, so it stops sooner.
+  std::vector<std::uint8_t> first(n, 1);
   for (std::size_t i = 0; i < n; ++i)
-    if (hit[i]) box.set_occupied(tree.coordToKey(ends[i]));
+    if (hit[i]) first[i] = box.set_occupied(tree.coordToKey(ends[i])) ? 1 : 0;
   // Outline rays (and every ray without early stopping) in full first, then the others.
   const bool all_full = early_stop <= 0 || outline.size() != n;
   for (std::size_t i = 0; i < n; ++i)
@@ -406,7 +432,7 @@ FastScanCounts fast_insert(octomap::OcTree& tree, const float* xyz, std::size_t 
     for (std::size_t i = 0; i < n; ++i)
       if (!outline[i]) {
         ++out.rays;
-        march_back(box, tree, origin, ko, ends[i], early_stop);
+        march_back(box, tree, origin, ko, ends[i], first[i] ? early_stop : std::max(1, early_stop / 6));
       }
   box.finish(out.free_cells, out.occupied_cells);
   if (out.free_cells + out.occupied_cells > 0) {
