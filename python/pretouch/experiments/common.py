@@ -14,7 +14,7 @@ from ..data import stimulus_path
 from .. import runs
 from ..dsp import SeashellConfig
 from ..progress import Progress  # noqa: F401  (re-exported: it lived here)
-from ..sim import (BandLimitedNoise, QuietRoom, SensorModel, WavSource, WhiteNoise,
+from ..sim import (QuietRoom, SensorModel, WavSource, WhiteNoise,
                    calibrate_stimulus, simulate)
 
 #: Distances of the thesis's characterization (3.4.1): 1 to 10 mm [m].
@@ -28,11 +28,10 @@ def stimulus_wav_path() -> Path:
 
 
 def band_limited_stimulus():
-    """The thesis's band-limited stimulus: the real WAV when found, else 6-12 kHz noise."""
+    """The thesis's band-limited stimulus: the authors' recorded WAV (package data; a
+    missing file is an error, never silently replaced by generated noise)."""
     path = stimulus_wav_path()
-    if path is not None:
-        return WavSource.from_file(path), f"recorded WAV ({path.name})"
-    return BandLimitedNoise(psd=1e-9), "generated 6-12 kHz noise (WAV not found)"
+    return WavSource.from_file(path), f"recorded WAV ({path.name})"
 
 
 @dataclass(frozen=True)

@@ -42,15 +42,18 @@ def probe_pose(world, target: int) -> np.ndarray:
     Raises
     ------
     ValueError
-        If the object is wider along y than the open gripper allows (0.09 - START_GAP m).
+        If the object is wider along y than the open gripper allows (the approach opening
+        less START_GAP).
     """
     if not (0 <= target < world.object_count):
         raise ValueError(f"target must be an object index in [0, {world.object_count}), got {target}")
     lo, hi = _bounds(world, target)
-    if hi[1] - lo[1] > 0.09 - START_GAP:
+    gripper, opening = _w.GripperParams(), _w.GraspParams().opening
+    if hi[1] - lo[1] > opening - START_GAP:
         raise ValueError(f"target: object {target} is {hi[1] - lo[1]:.3f} m wide along y, more than the "
-                         f"{0.09 - START_GAP:.3f} m the open gripper can straddle")
-    x_tip = min(0.5 * (lo[0] + hi[0]), lo[0] + (0.1615 - 0.138) - PALM_CLEARANCE)
+                         f"{opening - START_GAP:.3f} m the open gripper can straddle")
+    x_tip = min(0.5 * (lo[0] + hi[0]),
+                lo[0] + (gripper.fingertip_x - gripper.palm_x_max) - PALM_CLEARANCE)
     z = world.table_height + max(0.03, min(0.5 * (hi[2] - world.table_height), 0.08))
     return grasp_pose([x_tip, hi[1] + START_GAP - 0.045, z], [1, 0, 0], [0, 1, 0])
 

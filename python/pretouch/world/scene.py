@@ -107,7 +107,7 @@ class Scene:
     table_material: str = "wood"
     camera_eye: tuple[float, float, float] = (-0.75, 0.0, 1.45)
     camera_target: tuple[float, float, float] = (0.0, 0.0, 0.75)
-    shoulder: tuple[float, float, float] = (-0.6, -0.188, 0.95)
+    shoulder: tuple[float, float, float] = tuple(_w.Reachability().shoulder)  # the C++ default
     materials: dict[str, dict[str, Any]] = field(default_factory=dict)
     objects: list[ObjectEntry] = field(default_factory=list)
     base_dir: Path = field(default_factory=Path.cwd)
