@@ -20,7 +20,7 @@ TEST(OccupancyMap, ScanMarksHitOccupiedAndRayFree) {
   // One update each: hit cell logodds(0.7), cells on the ray logodds(0.4).
   EXPECT_NEAR(map.probability({1.0, 0.0, 0.0}), 0.7, 1e-6);
   EXPECT_NEAR(map.probability({0.5, 0.0, 0.0}), 0.4, 1e-6);
-  EXPECT_EQ(map.probability({0.0, 1.0, 0.0}, -1.0), -1.0);  // never observed
+  EXPECT_EQ(map.probability({0.0, 1.0, 0.0}, 0.25), 0.25);  // never observed
 }
 
 TEST(OccupancyMap, LogOddsAddAndClampLikeOctomap) {
@@ -44,4 +44,11 @@ TEST(OccupancyMap, BinaryRoundTripReadableByOctomap) {
   EXPECT_DOUBLE_EQ(back.resolution(), 0.005);
   EXPECT_GT(back.probability({0.3, 0.1, 0.0}), 0.5);
   EXPECT_THROW(OccupancyMap::read_binary(temp_path("does_not_exist.bt")), std::invalid_argument);
+}
+
+TEST(OccupancyMap, APointOnACellBoundaryReadsTheCellItWasWrittenTo) {
+  OccupancyMap map(0.005);
+  const Point3 p{0.05, 0.0454, 0.84};  // z = 168 cells exactly
+  map.add_log_odds(p, 1.0);
+  EXPECT_NEAR(map.probability(p, 0.25), 1.0 / (1.0 + std::exp(-1.0)), 1e-6);
 }
