@@ -10,7 +10,7 @@ from pretouch.mapping import MapParams, OccupancyMap
 from pretouch.mapping.coverage import coverage, object_cells
 from pretouch.mapping.figures import fig5_2, fig5_5
 from pretouch.mapping.pipeline import build_map, simulated_inputs
-from pretouch.mapping.probe import insert_probe, pipe_distance, probe_readings
+from pretouch.mapping.probe import cavity_distance, insert_probe, pipe_distance, probe_readings
 from pretouch.world import KinectCamera, PipeAudioModel, SeashellSensor, approach, grasp_pose, load_scene, parse_scene
 
 SCENES = Path(__file__).resolve().parents[2] / "scenes"
@@ -37,10 +37,16 @@ def test_probe_readings_follow_the_pipe_opening(probe):
     assert motion.stop_reason == "seashell" and r.detected[-1] and not r.detected[:-1].any()
     np.testing.assert_allclose(r.axes, np.tile([0, -1, 0], (len(r.axes), 1)), atol=1e-9)
     gap = r.origins[:, 1] - 0.03  # the opening's distance to the face
-    assert gap[0] > 0.015 and 0 < gap[-1] < 1e-3
-    # The detection's distance from h(f0) is within a reading's travel and noise of the gap.
-    assert abs(r.distances[-1] - gap[-1]) < 0.5e-3
+    # It stops where the fingertip cavity's f0 falls below the 9,500 Hz threshold (about
+    # 2.3-2.7 mm before a plastic face, docs/decisions.md 21), within a reading's travel.
+    assert gap[0] > 0.015 and 1.5e-3 < gap[-1] < 3.0e-3
+    # The detection's distance through the generic calibration (the same cavity facing a
+    # large rigid face: a robot does not know the material) is within 1 mm of the true gap:
+    # the plastic face's absorption lowers f0 by about 0.5 mm's worth, a tenth of a cell.
+    assert abs(r.distances[-1] - gap[-1]) < 1.0e-3
+    assert np.isinf(cavity_distance()(np.array([20000.0]))[0])
     assert np.isinf(pipe_distance()(np.array([20000.0]))[0])
+    assert cavity_distance()(np.array([0.5]))[0] == 0.0 and np.isnan(cavity_distance()(np.array([np.nan]))[0])
 
 
 def test_a_probe_raises_the_cells_at_the_face_and_lowers_the_cells_before(probe):

@@ -2,22 +2,25 @@
 
 Each seashell reading becomes a pipe-opening position and axis in the world (the wrist at
 the reading's time, through :func:`pretouch.world.seashell_geometry`), whether it detected
-(frequency below the sensor's threshold) and a distance from a Hz -> m sensor model (the
-closed-open pipe's h(f0) by default; any callable, e.g. a fitted
-:class:`pretouch.experiments.calibration.SensorCalibration`'s ``distance``).
+(frequency below the sensor's threshold) and a distance from a Hz -> m sensor model: by
+default the fingertip cavity that the world's readings come from (:func:`cavity_distance`,
+so a reading maps back to the gap it was made at; docs/decisions.md 21), or the bare
+closed-open pipe of thesis 3.2 (:func:`pipe_distance`), or any callable, e.g. a fitted
+:class:`pretouch.experiments.calibration.SensorCalibration`'s ``distance``.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
 from ..acoustics import Pipe
-from ..world.sensors import seashell_geometry
+from ..world.sensors import PipeAudioModel, seashell_geometry
 
-__all__ = ["ProbeReadings", "insert_probe", "probe_readings"]
+__all__ = ["ProbeReadings", "cavity_distance", "insert_probe", "pipe_distance", "probe_readings"]
 
 
 @dataclass
@@ -51,6 +54,28 @@ def pipe_distance(pipe: Pipe | None = None) -> Callable[[np.ndarray], np.ndarray
     return model
 
 
+def cavity_distance(model: PipeAudioModel | None = None, obstacle_radius: float = math.inf,
+                    absorption: float = 0.0) -> Callable[[np.ndarray], np.ndarray]:
+    """Hz -> m through the fingertip cavity of :class:`pretouch.world.PipeAudioModel` (the
+    model the world's seashell readings come from) facing a surface of radius
+    ``obstacle_radius`` [m] and ``absorption``: inf at or above the free cavity's f0, 0 at
+    or below its f0 at contact, NaN stays NaN."""
+    model = model or PipeAudioModel()
+    sensor = model.facing(obstacle_radius, absorption)
+    f_contact, f_free = sensor.resonance_frequency(1e-9), sensor.resonance_frequency(math.inf)
+
+    def distance(frequency: np.ndarray) -> np.ndarray:
+        f = np.asarray(frequency, float)
+        out = np.full(f.shape, np.inf)
+        out[~np.isfinite(f)] = np.nan
+        out[np.isfinite(f) & (f <= f_contact)] = 0.0
+        inside = np.isfinite(f) & (f > f_contact) & (f < f_free)
+        out[inside] = [model.distance(x, obstacle_radius, absorption) for x in f[inside]]
+        return out
+
+    return distance
+
+
 def probe_readings(motion, world, opening: float | None = None, left: bool = True, gripper=None,
                    distance_model: Callable | None = None) -> ProbeReadings:
     """Pipe poses, detections and distances of a motion's seashell readings.
@@ -66,7 +91,7 @@ def probe_readings(motion, world, opening: float | None = None, left: bool = Tru
         The fingertip that carries the sensor (the sensor's ``left``).
     gripper : Gripper, optional
     distance_model : callable, optional
-        Frequency [Hz] -> distance [m]; :func:`pipe_distance` by default.
+        Frequency [Hz] -> distance [m]; :func:`cavity_distance` by default.
 
     Returns
     -------
@@ -84,9 +109,9 @@ def probe_readings(motion, world, opening: float | None = None, left: bool = Tru
             wrist[d, 3] = np.interp(tk, motion.time, wrists[:, d, 3])
         op = float(np.interp(tk, motion.time, motion.opening)) if opening is None else opening
         g = seashell_geometry(world, wrist, op, left=left, gripper=gripper)
-        origins[k], axes[k] = g["origin"], g["direction"]
+        origins[k], axes[k] = g.origin, g.direction
     freq = np.asarray(log["frequency"], float)
-    dist = (distance_model or pipe_distance())(freq)
+    dist = (distance_model or cavity_distance())(freq)
     return ProbeReadings(origins, axes, np.asarray(log["detected"], bool), np.asarray(dist, float), t, freq)
 
 
