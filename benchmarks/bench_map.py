@@ -59,7 +59,9 @@ def frame_figures(name: str, points: np.ndarray, origin: np.ndarray, repeat: int
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--pcd", default=str(ROOT / "data" / "clouds" / "kinect_box_on_table.pcd"))
+    from pretouch.perception import KINECT_BOX_PCD, read_pcd
+
+    ap.add_argument("--pcd", default=KINECT_BOX_PCD, help="a PCD cloud (default: the packaged real frame)")
     ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
 
@@ -81,16 +83,12 @@ def main() -> None:
           f" {t_priors * 1e3:7.1f} ms = {t_priors / sim['fast']:.2f} of the frame")
 
     pcd = Path(args.pcd)
-    if pcd.is_file():
-        from pretouch.perception import load_pcd
-
-        points = load_pcd(str(pcd))
-        if points.ndim == 2:
-            print(f"{pcd}: unorganized cloud; the fast path walks every ray in full")
-            points = points[None]
-        frame_figures(f"real Kinect cloud {pcd.name}", points, np.zeros(3), args.repeat)
-    else:
-        print(f"real cloud: {pcd} not found (pass --pcd PATH)")
+    cloud = read_pcd(pcd)
+    points = cloud.points
+    if points.ndim == 2:
+        print(f"{pcd}: unorganized cloud; the fast path walks every ray in full")
+        points = points[None]
+    frame_figures(f"real Kinect cloud {pcd.name}", points, cloud.sensor_origin, args.repeat)
     print("Times are one core's CPU time (median); the 50 ms goal is for the default fast path.")
 
 
