@@ -8,6 +8,7 @@ peak-bias   the peak-estimator accuracy study
 cosim       the firmware co-simulation and its timing report
 render      a scene file rendered by the simulated Kinect: figures and a PCD cloud
 record      a probing motion of a scene: a rerun recording and sensor traces
+map         object shape from one depth frame (PCD or scene): segmentation, map with priors
 reproduce   the thesis's experiments on the simulated sensor (ch3, all) or a calibration
 
 Each command is one registration function in :data:`COMMANDS`: it adds its subparser
@@ -229,6 +230,27 @@ def add_record_parser(subparsers) -> argparse.ArgumentParser:
     return p
 
 
+def _map(args) -> int:
+    from .shape_inference import run
+
+    run(args.source, args.output, preset=args.preset, seed=args.seed, progress=_progress)
+    return 0
+
+
+def add_map_parser(subparsers) -> argparse.ArgumentParser:
+    p = _command(subparsers, "map",
+                 "object shape from one depth frame: segmentation, the map with its priors, figures, .ot/.bt",
+                 "pretouch map scenes/coffee_press.toml --output out/map-press\n"
+                 "  pretouch map cloud.pcd --output out/map-cloud --preset deployed")
+    p.add_argument("source", help="a PCD file (sensor origin from its VIEWPOINT) or a scene file (TOML)")
+    p.add_argument("--output", "-o", required=True, help="output folder, created")
+    p.add_argument("--preset", default="thesis", choices=("thesis", "deployed"),
+                   help="the map's parameters: the thesis text (default) or the deployed code's")
+    p.add_argument("--seed", type=seed_type, default=0, help="camera noise (scenes) and RANSAC seed")
+    p.set_defaults(func=_map)
+    return p
+
+
 # ---- the registry -----------------------------------------------------------------
 
 #: One registration function per command, in ``--help`` order. To add a command, write
@@ -240,6 +262,7 @@ COMMANDS = (
     add_cosim_parser,
     add_render_parser,
     add_record_parser,
+    add_map_parser,
     add_reproduce_parser,
 )
 
