@@ -128,3 +128,18 @@ def test_insert_scan_from_four_threads_refuses_instead_of_corrupting(press_frame
     for _ in range(n_ok):
         sequential.insert_scan(points, eye)
     assert OccupancyMap.compare(m, sequential).agreement == 1.0
+
+
+def test_the_fast_path_stays_inside_its_key_box_on_the_real_frame():
+    """Regression of a memory fault: a ray's float walk can step a cell past its endpoints'
+    bounding box, and the fast path wrote outside its bitmaps (the heap broke a few frames
+    later). Repeated insertions of the real frame now give the same map every time."""
+    from pretouch.perception import KINECT_BOX_PCD, read_pcd
+
+    cloud = read_pcd(KINECT_BOX_PCD)
+    counts = set()
+    for _ in range(4):
+        m = OccupancyMap(MapParams())
+        stats = m.insert_scan(cloud.points, cloud.sensor_origin)
+        counts.add((stats.free_cells, stats.occupied_cells, m.leaf_count))
+    assert len(counts) == 1

@@ -73,6 +73,8 @@ class KeyBox {
   const std::uint8_t* morton_table() const { return table_.data(); }
   int nbx() const { return nb_[0]; }
   int nby() const { return nb_[1]; }
+  int nbz() const { return nb_[2]; }
+  std::int64_t linear_size() const { return 64 * std::int64_t(lin_.size()); }
   void local(const octomap::OcTreeKey& k, int out[3]) const {
     for (int d = 0; d < 3; ++d) out[d] = int(k[d]) - lo_[d];
   }
@@ -245,6 +247,7 @@ void march(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d& ori
   double t[3], dt[3];
   std::int64_t inc[3];
   const std::int64_t stride[3] = {1, box.nx(), box.nxy()};
+  const std::uint64_t limit = static_cast<std::uint64_t>(box.linear_size());
   int remaining = 0;
   for (unsigned i = 0; i < 3; ++i) {
     const int step = direction(i) > 0.0 ? 1 : (direction(i) < 0.0 ? -1 : 0);
@@ -273,6 +276,7 @@ void march(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d& ori
     tz += sz ? dz : 0.0;
     idx += (sx ? inc[0] : 0) + (sy ? inc[1] : 0) + (sz ? inc[2] : 0);
     if (std::min(std::min(tx, ty), tz) > len) break;
+    if (static_cast<std::uint64_t>(idx) >= limit) break;  // memory safety; the box's margin keeps rays inside
     bits[idx >> 6] |= std::uint64_t(1) << (idx & 63);
   }
 }
@@ -288,6 +292,8 @@ void march_back(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d
   std::uint64_t* bits = box.brick_bits();
   const std::uint8_t* table = box.morton_table();
   const std::size_t nbx = std::size_t(box.nbx()), nby = std::size_t(box.nby());
+  const unsigned size_x = 4u * unsigned(box.nbx()), size_y = 4u * unsigned(box.nby()),
+                 size_z = 4u * unsigned(box.nbz());
   int c[3];
   box.local(key_end, c);
   octomap::point3d direction = origin - end;
@@ -323,6 +329,9 @@ void march_back(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d
     x += sx ? step[0] : 0;
     y += sy ? step[1] : 0;
     z += sz ? step[2] : 0;
+    // Memory safety: the float walk can step a cell past the endpoints' box (the box's margin
+    // absorbs that); never index outside it.
+    if (unsigned(x) >= size_x || unsigned(y) >= size_y || unsigned(z) >= size_z) return;
     std::uint64_t& word = bits[(std::size_t(z >> 2) * nby + std::size_t(y >> 2)) * nbx + std::size_t(x >> 2)];
     const std::uint64_t m = std::uint64_t(1) << table[(x & 3) | ((y & 3) << 2) | ((z & 3) << 4)];
     if (word & m) {
@@ -412,6 +421,12 @@ FastScanCounts fast_insert(octomap::OcTree& tree, const float* xyz, std::size_t 
       lo[d] = std::min(lo[d], int(k[d]));
       hi[d] = std::max(hi[d], int(k[d]));
     }
+  }
+  // Two cells of margin on each side: the float walk of a ray may step a cell past its
+  // endpoints' bounding box before it stops (OctoMap's own walk does too).
+  for (int d = 0; d < 3; ++d) {
+    lo[d] = std::max(0, lo[d] - 2);
+    hi[d] = std::min(65535, hi[d] + 2);
   }
   KeyBox box;
   if (!box.reset(lo, hi)) return out;
