@@ -17,8 +17,10 @@ APT_PACKAGES := g++ make pkg-config python3-dev python3-venv \
 # What the build and the tests need, the optional extras (trimesh, rerun-sdk) included.
 PIP_PACKAGES := numpy matplotlib scipy pytest hypothesis scikit-build-core pybind11 cmake ninja trimesh rerun-sdk
 
+# The package's Python files too: the editable install maps the files it saw when it was
+# made, so a new module is found only after a reinstall.
 SOURCES := $(shell find cpp bindings firmware cmake tests/cpp tests/firmware -type f 2>/dev/null) \
-  CMakeLists.txt tests/CMakeLists.txt pyproject.toml
+  $(shell find python -name '*.py' 2>/dev/null) CMakeLists.txt tests/CMakeLists.txt pyproject.toml
 INSTALL_STAMP := $(BUILD_DIR)/.installed
 
 .PHONY: deps venv build test test-cpp test-python demo reproduce bench ci clean
