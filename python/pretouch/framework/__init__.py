@@ -1,0 +1,22 @@
+"""Algorithm 1 of thesis chapter 5: iterative grasp replanning and pretouch exploration.
+
+- :mod:`.robot` -- the :class:`Robot` interface (capture, probe, execute) and
+  :class:`SimulatedRobot` on :mod:`pretouch.world`
+- :mod:`.loop` -- :func:`run_framework`, :class:`FrameworkParams` (thesis text by default,
+  ``FrameworkParams.preset("deployed")``), the named terminations
+- :mod:`.trace` -- :class:`Trace`, the full record of a run, as JSON
+
+Example
+-------
+>>> from pretouch.world import load_scene                      # doctest: +SKIP
+>>> from pretouch.framework import SimulatedRobot, run_framework
+>>> trace = run_framework(SimulatedRobot(load_scene("scenes/coffee_press.toml"), seed=1))
+>>> trace.termination, trace.outcome, trace.probes
+"""
+
+from .loop import BLOCKED_RADIUS, CONDITIONS, TERMINATIONS, FrameworkParams, flipped_probe_wrist, object_cloud, run_framework
+from .robot import DepthCapture, GraspOutcome, ProbeResult, Robot, SimulatedRobot, derive_seed
+from .trace import Trace
+
+__all__ = ["BLOCKED_RADIUS", "flipped_probe_wrist", "CONDITIONS", "TERMINATIONS", "FrameworkParams", "object_cloud", "run_framework", "DepthCapture",
+           "GraspOutcome", "ProbeResult", "Robot", "SimulatedRobot", "derive_seed", "Trace"]

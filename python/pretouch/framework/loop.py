@@ -1,0 +1,359 @@
+"""Algorithm 1 of the thesis: iterative grasp replanning and pretouch exploration.
+
+capture -> segment (PCL) -> map with the occlusion and transparency priors -> probabilistic
+cloud of the object -> weighted-PCA cluster planner -> stability of each finger (eq. 5.3)
+-> stable: execute; else probe the unstable finger's contact area with the seashell
+sensor, update the map with the pretouch inverse model and replan.
+
+Candidates are walked in planner order (the deployed loop's order): a grasp out of the
+arm's reach is skipped; the first stable reachable grasp is executed; the first unstable
+one with a reachable probe is probed (both unstable fingers in the thesis text's
+Algorithm 1, the first in the deployed code) and the planner runs again. Every way a trial
+can end is a named ``termination`` in the :class:`~pretouch.framework.trace.Trace`
+(:data:`TERMINATIONS`); no exception of the pipeline escapes :func:`run_framework`.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .. import grasping
+from ..mapping import MapParams
+from ..mapping.pipeline import build_map
+from ..mapping.probe import insert_probe
+from ..perception import ShadowParams, TabletopParams, find_table_shadows, segment_tabletop
+from .trace import Trace
+
+#: A probe whose start pose was refused (a collision), or that ran already, rules out the
+#: contact areas within this of its centroid for the rest of the trial [m]: the same pose
+#: would be refused again, or read the same surface again.
+BLOCKED_RADIUS = 0.01
+
+__all__ = ["BLOCKED_RADIUS", "flipped_probe_wrist", "FrameworkParams", "TERMINATIONS", "CONDITIONS", "object_cloud", "run_framework"]
+
+#: Why the loop stopped. The first four plan no grasp to execute.
+TERMINATIONS = {
+    "no_table": "segmentation found no table in the frame",
+    "no_object": "segmentation found no object on the table",
+    "no_candidate": "the planner returned no grasp",
+    "no_reachable_grasp": "no candidate is within the arm's reach",
+    "stable_grasp": "a reachable grasp with s_l and s_r >= s_t (executed)",
+    "probe_budget": "the probe budget was spent before a stable grasp",
+    "no_reachable_probe": "every reachable candidate is unstable and none has a reachable probe",
+    "unchecked_grasp": "the first reachable grasp, executed without a stability check (no-probe conditions)",
+}
+
+#: Table 5.1's conditions: what the planner sees and whether the loop probes.
+CONDITIONS = ("baseline", "map_no_probe", "framework")
+
+
+@dataclass
+class FrameworkParams:
+    """Every parameter of the loop; defaults are the thesis text's (docs/reference.md section 3).
+
+    Attributes
+    ----------
+    map : MapParams
+        Occupancy map (resolution 5 mm, Kinect and pretouch inverse models, priors).
+    planner : PlannerParams
+        The cluster planner (docs/reference.md section 4).
+    stability : StabilityParams
+        k and s_t (thesis text 40 and 0.7; deployed 10 and 0.9).
+    probe_budget : int
+        Probes allowed before the loop gives up (>= 0). 10 by default, so that the thesis's
+        "within 5 probes" can be counted rather than imposed.
+    probe_all_unstable : bool
+        Probe every unstable finger of the chosen grasp before replanning (Algorithm 1,
+        lines 5-10), or only the first (the deployed code).
+    cloud : {"map", "kinect"}
+        Plan on the map's probabilistic cloud with weighted PCA (the thesis), or on the
+        segmented Kinect points with plain PCA (the original planner, the baseline).
+    probe : bool
+        Explore (the framework) or execute the first reachable grasp unchecked.
+    execute_when_stuck : bool
+        On ``probe_budget`` or ``no_reachable_probe``, still execute the first reachable
+        grasp (a robot at the table does something; Table 5.1 counts its outcome).
+    object_margin : float
+        The object's map cells: within this of the x-y box of its points and its table
+        shadow [m], above the table's layer of cells.
+    merge_radius : float
+        Clusters whose centroids lie within this (x-y) of the largest one's are parts of
+        the same object [m].
+    segmentation : TabletopParams
+    shadows : ShadowParams
+    """
+
+    map: MapParams = field(default_factory=MapParams)
+    planner: grasping.PlannerParams = field(default_factory=grasping.PlannerParams)
+    stability: grasping.StabilityParams = field(default_factory=grasping.StabilityParams)
+    probe_budget: int = 10
+    probe_all_unstable: bool = True
+    cloud: str = "map"
+    probe: bool = True
+    execute_when_stuck: bool = True
+    object_margin: float = 0.02
+    merge_radius: float = 0.08
+    segmentation: TabletopParams = field(default_factory=TabletopParams)
+    shadows: ShadowParams = field(default_factory=ShadowParams)
+
+    def validate(self) -> "FrameworkParams":
+        """Raises ValueError naming the first bad field; returns self."""
+        if isinstance(self.probe_budget, bool) or not isinstance(self.probe_budget, (int, np.integer)) \
+                or self.probe_budget < 0:
+            raise ValueError(f"probe_budget must be an integer >= 0, got {self.probe_budget!r}")
+        if self.cloud not in ("map", "kinect"):
+            raise ValueError(f"cloud must be 'map' or 'kinect', got {self.cloud!r}")
+        if not (np.isfinite(self.object_margin) and 0 <= self.object_margin <= 0.5):
+            raise ValueError(f"object_margin must be in [0, 0.5] m, got {self.object_margin!r}")
+        if not (np.isfinite(self.merge_radius) and 0 <= self.merge_radius <= 1.0):
+            raise ValueError(f"merge_radius must be in [0, 1] m, got {self.merge_radius!r}")
+        self.map.validate()
+        self.planner.validate()
+        self.stability.validate()
+        return self
+
+    @classmethod
+    def preset(cls, name: str = "thesis", condition: str = "framework") -> "FrameworkParams":
+        """``"thesis"`` (the text's values) or ``"deployed"`` (the PR2 code's: its map
+        preset, k = 10, s_t = 0.9, one probe per round), for one of :data:`CONDITIONS`."""
+        if name == "thesis":
+            p = cls()
+        elif name == "deployed":
+            p = cls(map=MapParams.preset("deployed"),
+                    stability=grasping.stability_params(**grasping.DEPLOYED_STABILITY), probe_all_unstable=False)
+        else:
+            raise ValueError(f"name must be 'thesis' or 'deployed', got {name!r}")
+        if condition == "baseline":
+            p = replace(p, cloud="kinect", probe=False)
+        elif condition == "map_no_probe":
+            p = replace(p, probe=False)
+        elif condition != "framework":
+            raise ValueError(f"condition must be one of {CONDITIONS}, got {condition!r}")
+        return p.validate()
+
+
+def object_cloud(cloud, table_height: float, footprint: np.ndarray, resolution: float, margin: float):
+    """The probabilistic cloud's cells of one object: x-y within ``margin`` of the
+    ``footprint`` points' box [m], centres above the table's layer of cells.
+
+    Returns
+    -------
+    (points (M, 3), probabilities (M,))
+    """
+    c, p = np.asarray(cloud.centers, float).reshape(-1, 3), np.asarray(cloud.probability, float)
+    lo = footprint[:, :2].min(axis=0) - margin
+    hi = footprint[:, :2].max(axis=0) + margin
+    keep = np.all((c[:, :2] >= lo) & (c[:, :2] <= hi), axis=1) & (c[:, 2] > table_height + 1.5 * resolution)
+    return c[keep], p[keep]
+
+
+def _contact(c) -> dict:
+    return {"left": bool(c.left), "stability": float(c.stability), "needs_probe": bool(c.needs_probe),
+            "centroid": [float(v) for v in c.centroid], "direction": [float(v) for v in c.direction]}
+
+
+def _grasp(g) -> dict:
+    return {"family": g.family, "quality": float(g.quality), "probability": float(g.probability),
+            "opening": float(g.opening), "wrist": np.asarray(g.wrist, float).round(6).tolist()}
+
+
+class _Clock:
+    def __init__(self, trace: Trace) -> None:
+        self.trace = trace
+
+    def __call__(self, stage: str):
+        clock = self
+
+        class _Span:
+            def __enter__(self):
+                self.t0 = time.perf_counter()
+
+            def __exit__(self, *exc):
+                clock.trace.add_time(stage, time.perf_counter() - self.t0)
+                return False
+
+        return _Span()
+
+
+def run_framework(robot, params: FrameworkParams | None = None, segmentation_seed: int = 0) -> Trace:
+    """Runs Algorithm 1 once against ``robot`` (a :class:`~pretouch.framework.robot.Robot`).
+
+    Parameters
+    ----------
+    robot : Robot
+    params : FrameworkParams, optional
+        ``FrameworkParams()`` (the thesis text, the full framework) by default.
+    segmentation_seed : int
+        RANSAC's seed in the tabletop segmentation.
+
+    Returns
+    -------
+    Trace
+        ``termination`` (:data:`TERMINATIONS`), ``outcome`` (the executed grasp's, or
+        "not_executed"), ``probes``, every plan, stability, probe and map update, and the
+        time of each stage [s]. A failure inside the pipeline (a bad frame, a planner
+        error) ends the trial with termination ``"error"`` and the message.
+
+    Raises
+    ------
+    ValueError
+        Bad ``params`` (before anything runs).
+    """
+    params = (params or FrameworkParams()).validate()
+    trace = Trace()
+    clock = _Clock(trace)
+    t_start = time.perf_counter()
+    try:
+        _run(robot, params, segmentation_seed, trace, clock)
+    except Exception as e:  # a worker must return a trace, never raise: the error is the outcome
+        trace.finish("error", f"{type(e).__name__}: {e}")
+    trace.add_time("total", time.perf_counter() - t_start)
+    return trace
+
+
+def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Clock) -> None:
+    with clock("capture"):
+        frame = robot.capture()
+    with clock("segment"):
+        seg = segment_tabletop(frame.points, params.segmentation, sensor_origin=frame.origin, seed=seg_seed)
+    if not seg.has_table:
+        return trace.finish("no_table", seg.reason)
+    if not seg.objects:
+        return trace.finish("no_object", seg.reason)
+    # The largest cluster is the target (the deployed segmentation keeps only it), with the
+    # clusters whose centroids lie within merge_radius of it: a transparent object's opaque
+    # parts (the press's base, handle and lid) come out as separate clusters.
+    sizes = [len(o.indices) for o in seg.objects]
+    i_obj = int(np.argmax(sizes))
+    c0 = np.asarray(seg.objects[i_obj].centroid, float)
+    members = [i for i, o in enumerate(seg.objects)
+               if np.linalg.norm(np.asarray(o.centroid, float)[:2] - c0[:2]) <= params.merge_radius]
+    obj = np.vstack([np.asarray(seg.objects[i].points, float).reshape(-1, 3) for i in members])
+    with clock("shadows"):
+        sh = find_table_shadows(frame.points, seg, params.shadows)
+    k_sh = sorted({int(sh.object_shadow[i]) for i in members if i < len(sh.object_shadow)} - {-1})
+    shadow = (np.vstack([np.asarray(sh.clusters[k].points, float).reshape(-1, 3) for k in k_sh]) if k_sh
+              else np.empty((0, 3)))
+    table = np.asarray(seg.table.coefficients, float)
+    table_height = float(-table[3] / table[2])
+    trace.event("segmentation", objects=len(seg.objects), merged=len(members), object_points=len(obj), shadow_points=len(shadow),
+                table=table.round(6).tolist())
+
+    occ_map = None
+    if params.cloud == "map":
+        with clock("map"):
+            built = build_map(frame.points, frame.origin, table, obj, shadow, params.map)
+        occ_map = built.map
+        trace.event("map", cells_scan=int(built.scan.occupied_cells),
+                    occlusion_cells=int(built.occlusion.cells) if built.occlusion else 0,
+                    transparency_cells=int(built.transparency.cells) if built.transparency else 0)
+    footprint = np.vstack([obj, shadow]) if len(shadow) else obj
+    stab_params = params.stability
+    probes = 0
+    blocked: list[np.ndarray] = []  # contact centroids whose probe could not start
+    explored: list[np.ndarray] = []  # contact centroids probed already
+    while True:
+        if occ_map is not None:
+            with clock("cloud"):
+                points, probs = object_cloud(occ_map.probabilistic_cloud(), table_height, footprint,
+                                             occ_map.resolution, params.object_margin)
+            weights = probs
+        else:
+            points, probs, weights = obj, np.ones(len(obj)), None
+        if len(points) == 0:
+            return trace.finish("no_object", "the object's map cloud is empty")
+        with clock("plan"):
+            plan = grasping.plan_grasps(points, weights, params.planner)
+        trace.event("plan", round=trace.rounds, cloud_points=len(points), candidates=len(plan.grasps),
+                    best=_grasp(plan.grasps[0]) if len(plan.grasps) else None)
+        if not len(plan.grasps):
+            return trace.finish("no_candidate", "the planner returned no grasp")
+        reachable = [g for g in plan.grasps if grasping.reach_check(g.wrist, **robot.reach) == ""]
+        if not reachable:
+            return trace.finish("no_reachable_grasp", f"none of {len(plan.grasps)} candidates is reachable")
+        if not params.probe:
+            return _execute(robot, reachable[0], trace, clock, "unchecked_grasp")
+        with clock("stability"):
+            judge = grasping.ContactStability(points, probs, stab_params)
+        probed = 0
+        for rank, g in enumerate(reachable):
+            with clock("stability"):
+                s = judge.evaluate(g.wrist)
+            trace.event("stability", round=trace.rounds, rank=rank, stable=bool(s.stable),
+                        s_l=float(s.left.stability), s_r=float(s.right.stability))
+            if s.stable:
+                return _execute(robot, g, trace, clock, "stable_grasp")
+            for c in (s.left, s.right):
+                if not c.needs_probe or (probed and not params.probe_all_unstable):
+                    continue
+                centroid = np.asarray(c.centroid, float)
+                if any(np.linalg.norm(centroid - b) < BLOCKED_RADIUS for b in blocked + explored):
+                    continue
+                wrist = _probe_wrist(c, robot.reach)
+                if wrist is None:
+                    continue
+                if probes >= params.probe_budget:
+                    return _stuck(robot, reachable[0], params, trace, clock, "probe_budget")
+                with clock("probe"):
+                    result = robot.probe(wrist, np.asarray(c.direction, float), bool(c.left), stab_params.pad_opening)
+                if result.stop_reason.startswith("blocked"):
+                    blocked.append(centroid)
+                    trace.event("probe_blocked", round=trace.rounds, left=bool(c.left), reason=result.stop_reason,
+                                contact=_contact(c))
+                    continue
+                probes += 1
+                probed += 1
+                explored.append(centroid)
+                with clock("map_update"):
+                    stats = insert_probe(occ_map, result.readings) if len(result.readings.detected) else None
+                trace.probe(round=trace.rounds, left=bool(c.left), stop_reason=result.stop_reason,
+                            detected=result.detected, readings=int(len(result.readings.detected)),
+                            travel=float(result.travel), contact=_contact(c),
+                            hit_updates=int(stats.hit_updates) if stats else 0,
+                            miss_updates=int(stats.miss_updates) if stats else 0)
+            if probed:
+                break
+            trace.event("skip", round=trace.rounds, rank=rank, reason="no reachable probe")
+        if not probed:
+            return _stuck(robot, reachable[0], params, trace, clock, "no_reachable_probe")
+        trace.rounds += 1
+
+
+def flipped_probe_wrist(wrist, pad_centre) -> np.ndarray:
+    """The same probe with the hand rolled half a turn about the probing direction (wrist
+    y) through the pad centre: the pad and its direction stay, the wrist and palm go to the
+    other side (z down). Where the upright hand's wrist is beyond the arm's reach (it
+    lies on the far side of the object), the rolled one is nearer the shoulder."""
+    w = np.asarray(wrist, float)
+    a = w[:3, 1] / np.linalg.norm(w[:3, 1])
+    r = 2.0 * np.outer(a, a) - np.eye(3)
+    p = np.asarray(pad_centre, float)
+    out = np.eye(4)
+    out[:3, :3] = r @ w[:3, :3]
+    out[:3, 3] = p + r @ (w[:3, 3] - p)
+    return out
+
+
+def _probe_wrist(c, reach: dict):
+    """The upright probe wrist, else the rolled one, whichever the arm reaches; None if neither."""
+    upright = np.asarray(c.probe_wrist, float)
+    for wrist in (upright, flipped_probe_wrist(upright, np.asarray(c.probe_start, float)[:3, 3])):
+        if grasping.reach_check(wrist, **reach) == "":
+            return wrist
+    return None
+
+
+def _execute(robot, g, trace: Trace, clock: _Clock, termination: str) -> None:
+    with clock("execute"):
+        out = robot.execute(g)
+    trace.event("execute", grasp=_grasp(g), outcome=out.outcome, reason=out.reason)
+    trace.finish(termination, "", outcome=out.outcome)
+
+
+def _stuck(robot, g, params: FrameworkParams, trace: Trace, clock: _Clock, termination: str) -> None:
+    if params.execute_when_stuck:
+        return _execute(robot, g, trace, clock, termination)
+    trace.finish(termination, "")

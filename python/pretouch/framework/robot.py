@@ -1,0 +1,192 @@
+"""What the loop of Algorithm 1 needs from a robot: three calls.
+
+:class:`Robot` is the interface (a :class:`typing.Protocol`): ``capture()`` -> a depth
+frame, ``probe(contact, opening)`` -> the seashell readings of one pretouch approach,
+``execute(grasp)`` -> the grasp's outcome, plus a ``reach`` attribute (the arm model's
+keyword arguments of :func:`pretouch.grasping.reach_check`, standing in for IK). A ROS node
+offers the same three calls by wrapping its camera topic, an approach action that logs
+the seashell node and a grasp action. :class:`SimulatedRobot` implements them on
+:mod:`pretouch.world`: the Kinect camera, :func:`pretouch.world.approach` with a
+:class:`pretouch.world.SeashellSensor` on the probing finger, and
+:func:`pretouch.world.grasp`'s outcome evaluator against the true geometry.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from .. import _checks
+from ..mapping.probe import ProbeReadings, pipe_distance
+from ..world import KinectCamera, SeashellSensor, approach, grasp as world_grasp, move_to, seashell_geometry
+
+__all__ = ["motion_readings", "DepthCapture", "ProbeResult", "GraspOutcome", "Robot", "SimulatedRobot", "derive_seed"]
+
+
+def derive_seed(seed: int, *stream: int) -> int:
+    """A 64-bit seed for sub-stream ``stream`` of ``seed`` (numpy's SeedSequence): the
+    camera, each probe and each trial get independent, reproducible noise."""
+    return int(np.random.SeedSequence([_checks.seed("seed", seed), *stream]).generate_state(1, np.uint64)[0])
+
+
+def motion_readings(motion, world, opening: float, left: bool) -> ProbeReadings:
+    """The pipe-opening pose, detection and distance of each seashell reading of a straight
+    approach (:func:`pretouch.world.approach`): the wrist at the reading's time, the pipe's
+    h(f0) as the Hz -> m model (:func:`pretouch.mapping.probe.pipe_distance`)."""
+    log = motion.logs["seashell"]
+    t = np.asarray(log["time"], float)
+    wrists = np.asarray(motion.wrist, float)
+    origins, axes = np.empty((len(t), 3)), np.empty((len(t), 3))
+    for k, tk in enumerate(t):
+        wrist = wrists[0].copy()
+        for d in range(3):  # a straight motion: translation interpolated, orientation fixed
+            wrist[d, 3] = np.interp(tk, motion.time, wrists[:, d, 3])
+        g = seashell_geometry(world, wrist, opening, left=left)
+        origins[k], axes[k] = g.origin, g.direction
+    freq = np.asarray(log["frequency"], float)
+    return ProbeReadings(origins, axes, np.asarray(log["detected"], bool), pipe_distance()(freq), t, freq)
+
+
+@dataclass
+class DepthCapture:
+    """One depth frame.
+
+    Attributes
+    ----------
+    points : ndarray, shape (H, W, 3)
+        Organized cloud in the world frame (z up) [m]; NaN for no return.
+    origin : ndarray, shape (3,)
+        Camera centre in the world frame [m].
+    """
+
+    points: np.ndarray
+    origin: np.ndarray
+
+
+@dataclass
+class ProbeResult:
+    """One pretouch probe.
+
+    Attributes
+    ----------
+    readings : ProbeReadings
+        Pipe-opening positions, axes, detections and distances per seashell reading.
+    stop_reason : str
+        Why the approach ended: "seashell" (detected), "distance" (probe length travelled,
+        nothing detected), "time", "collision", or "blocked: ..." when the start pose
+        was refused (then ``readings`` is empty).
+    travel : float
+        Distance the sensor moved [m].
+    """
+
+    readings: ProbeReadings
+    stop_reason: str
+    travel: float
+
+    @property
+    def detected(self) -> bool:
+        return bool(np.any(self.readings.detected))
+
+
+@dataclass
+class GraspOutcome:
+    """A grasp execution: ``outcome`` in {"success", "unreachable", "collision", "miss",
+    "slip", "crushed"} (:func:`pretouch.world.grasp`), ``reason`` in words."""
+
+    outcome: str
+    reason: str
+
+    @property
+    def success(self) -> bool:
+        return self.outcome == "success"
+
+
+@runtime_checkable
+class Robot(Protocol):
+    """The three calls of Algorithm 1's robot (and its arm model for reach checks)."""
+
+    #: Keyword arguments of :func:`pretouch.grasping.reach_check` (shoulder [m], ...).
+    reach: dict
+
+    def capture(self) -> DepthCapture:
+        """One depth frame of the table, world frame."""
+
+    def probe(self, wrist, direction, left: bool, opening: float) -> ProbeResult:
+        """Moves the hand from ``wrist`` ((4, 4) wrist -> world, the probe's start) along
+        ``direction`` ((3,) unit, world) with pad separation ``opening`` [m], the seashell
+        sensor of the ``left`` (else right) fingertip reporting, and stops at a detection
+        or the probe length; a start pose it cannot take gives stop reason "blocked: ..."."""
+
+    def execute(self, grasp) -> GraspOutcome:
+        """Executes a :class:`pretouch.grasping.GraspCandidate` (its ``wrist``, ``opening``)."""
+
+
+class SimulatedRobot:
+    """:class:`Robot` on a :mod:`pretouch.world` scene.
+
+    Parameters
+    ----------
+    scene : Scene
+        The table, the objects, the camera and the robot's shoulder.
+    target : int
+        The object to grasp (index in ``scene.objects``).
+    seed : int
+        Every noise draw (camera frames, seashell readings) derives from it.
+    camera : KinectCamera, optional
+        The Kinect v1 model by default.
+    sensor : {"thesis", "deployed"}
+        :meth:`pretouch.world.SeashellSensor.preset` of the probing sensor.
+    probe_length : float
+        Longest probe travel [m] (the start is ``StabilityParams.probe_backoff``, 5 cm,
+        behind the contact area, so 0.1 m goes as far past it).
+    sensor_model : callable, optional
+        The seashell reading model (:class:`pretouch.world.SeashellSensor`'s ``model``).
+    """
+
+    def __init__(self, scene, target: int = 0, seed: int = 0, camera: KinectCamera | None = None,
+                 sensor: str = "thesis", probe_length: float = 0.1, sensor_model=None) -> None:
+        if not 0 <= int(target) < len(scene.objects):
+            raise ValueError(f"target must index scene.objects (0..{len(scene.objects) - 1}), got {target!r}")
+        if sensor not in ("thesis", "deployed"):
+            raise ValueError(f"sensor must be 'thesis' or 'deployed', got {sensor!r}")
+        self.scene = scene
+        self.target = int(target)
+        self.seed = _checks.seed("seed", seed)
+        self.camera = camera or KinectCamera()
+        self.sensor = sensor
+        self.sensor_model = sensor_model
+        self.probe_length = _checks.positive_float("probe_length", probe_length)
+        self.world = scene.build_world()
+        self.reach = {"shoulder": tuple(float(v) for v in scene.shoulder)}
+        self._captures = 0
+        self._probes = 0
+
+    def capture(self) -> DepthCapture:
+        pose = self.scene.camera_pose()
+        frame = self.camera.capture(self.world, pose, seed=derive_seed(self.seed, 0, self._captures))
+        self._captures += 1
+        return DepthCapture(frame.world_points(), np.array(pose[:3, 3], float))
+
+    def probe(self, wrist, direction, left: bool, opening: float) -> ProbeResult:
+        wrist = np.asarray(wrist, float)
+        start = move_to(self.world, wrist, opening=opening, shoulder=self.reach["shoulder"])
+        k = self._probes
+        self._probes += 1
+        if not start["ok"]:
+            empty = ProbeReadings(np.empty((0, 3)), np.empty((0, 3)), np.empty(0, bool), np.empty(0), np.empty(0),
+                                  np.empty(0))
+            return ProbeResult(empty, f"blocked: {start['reason']}", 0.0)
+        kwargs = {} if self.sensor_model is None else {"model": self.sensor_model}
+        shell = SeashellSensor.preset(self.sensor, left=bool(left), **kwargs)
+        motion = approach(self.world, wrist, np.asarray(direction, float), max_distance=self.probe_length,
+                          opening=opening, sensors=[shell], stop_on=("seashell",),
+                          seed=derive_seed(self.seed, 1, k))
+        readings = motion_readings(motion, self.world, opening, bool(left))
+        return ProbeResult(readings, motion.stop_reason, motion.travel)
+
+    def execute(self, grasp) -> GraspOutcome:
+        r = world_grasp(self.world, np.asarray(grasp.wrist, float), self.target,
+                        opening=min(float(grasp.opening), 0.09), shoulder=self.reach["shoulder"])
+        return GraspOutcome(str(r.outcome), str(r.reason))

@@ -1,0 +1,242 @@
+"""Algorithm 1's loop: every way it ends, against a scripted robot and the simulated one."""
+
+import json
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from pretouch import grasping
+from pretouch.framework import (TERMINATIONS, DepthCapture, FrameworkParams, GraspOutcome, ProbeResult, Robot,
+                                SimulatedRobot, flipped_probe_wrist, run_framework)
+from pretouch.framework import loop as loop_module
+from pretouch.mapping.probe import ProbeReadings
+
+ORIGIN = np.array([-0.75, 0.0, 1.45])
+
+
+def table_points(spacing=0.004):
+    g = np.arange(-0.3, 0.3 + 1e-9, spacing)
+    x, y = np.meshgrid(g, g)
+    return np.column_stack([x.ravel(), y.ravel(), np.full(x.size, 0.75)])
+
+
+def box_points(spacing=0.003):
+    """The faces of a 6 x 6 x 15 cm box at (0.05, 0) that the camera at ORIGIN sees."""
+    ys = np.arange(-0.03, 0.03 + 1e-9, spacing)
+    zs = np.arange(0.75 + spacing, 0.90 + 1e-9, spacing)
+    y, z = np.meshgrid(ys, zs)
+    front = np.column_stack([np.full(y.size, 0.02), y.ravel(), z.ravel()])
+    xs = np.arange(0.02, 0.08 + 1e-9, spacing)
+    x, y = np.meshgrid(xs, ys)
+    top = np.column_stack([x.ravel(), y.ravel(), np.full(x.size, 0.90)])
+    return np.vstack([front, top])
+
+
+def without_box_footprint(table):
+    inside = (np.abs(table[:, 0] - 0.05) < 0.03) & (np.abs(table[:, 1]) < 0.03)
+    return table[~inside]
+
+
+class ScriptedRobot:
+    """A robot whose frame, probes and grasps are scripted: the loop's logic alone."""
+
+    def __init__(self, points, detect=False, outcome="success"):
+        self.points = points
+        self.detect = detect
+        self.outcome = outcome
+        self.reach = {"shoulder": (-0.6, -0.188, 0.95)}
+        self.probes, self.executed = [], []
+
+    def capture(self):
+        return DepthCapture(self.points, ORIGIN.copy())
+
+    def probe(self, wrist, direction, left, opening):
+        self.probes.append((bool(left), opening))
+        n = 20
+        start = np.asarray(wrist)[:3, 3]
+        axis = np.asarray(direction, float)
+        origins = start + np.outer(np.linspace(0, 0.05, n), axis)
+        detected = np.zeros(n, bool)
+        dist = np.full(n, np.inf)
+        if self.detect:
+            detected[-1], dist[-1] = True, 0.002
+        r = ProbeReadings(origins, np.tile(axis, (n, 1)), detected, dist, np.arange(n) / 21.5, np.full(n, 9000.0))
+        return ProbeResult(r, "seashell" if self.detect else "distance", 0.05)
+
+    def execute(self, grasp):
+        self.executed.append(np.asarray(grasp.wrist))
+        return GraspOutcome(self.outcome, "")
+
+
+SCENE = np.vstack([without_box_footprint(table_points()), box_points()])
+
+
+def test_scripted_and_simulated_robots_offer_the_three_calls():
+    assert isinstance(ScriptedRobot(SCENE), Robot)
+    from pretouch.world import load_scene
+
+    robot = SimulatedRobot(load_scene("scenes/coffee_press.toml"), seed=3)
+    assert isinstance(robot, Robot)
+    a = robot.capture()
+    b = SimulatedRobot(load_scene("scenes/coffee_press.toml"), seed=3).capture()
+    assert a.points.shape == (480, 640, 3) and np.allclose(a.origin, (-0.75, 0, 1.45))
+    np.testing.assert_array_equal(a.points, b.points)  # same seed, same frame
+
+
+def test_low_threshold_executes_the_first_plan_without_probing():
+    robot = ScriptedRobot(SCENE)
+    params = FrameworkParams(stability=grasping.stability_params(threshold=0.5))
+    trace = run_framework(robot, params)
+    assert (trace.termination, trace.outcome, trace.probes) == ("stable_grasp", "success", 0)
+    assert len(robot.executed) == 1 and robot.probes == []
+    kinds = [e["kind"] for e in trace.events]
+    assert kinds[:3] == ["segmentation", "map", "plan"] and kinds[-1] == "execute"
+    s = next(e for e in trace.events if e["kind"] == "stability")
+    assert s["s_l"] >= 0.5 and s["s_r"] >= 0.5
+
+
+def test_a_probe_that_never_detects_ends_at_the_budget():
+    robot = ScriptedRobot(SCENE, detect=False)
+    params = FrameworkParams(stability=grasping.stability_params(threshold=0.99), probe_budget=3)
+    trace = run_framework(robot, params)
+    assert trace.termination == "probe_budget" and trace.probes == 3 == len(robot.probes)
+    probes = [e for e in trace.events if e["kind"] == "probe"]
+    assert all(not p["detected"] and p["stop_reason"] == "distance" and p["miss_updates"] > 0 for p in probes)
+    assert trace.outcome == "success" and len(robot.executed) == 1  # execute_when_stuck
+    params.execute_when_stuck = False
+    trace = run_framework(ScriptedRobot(SCENE), params)
+    assert trace.termination == "probe_budget" and trace.outcome == "not_executed"
+
+
+def test_thesis_probes_both_unstable_fingers_deployed_one():
+    params = FrameworkParams(stability=grasping.stability_params(threshold=0.99), probe_budget=2)
+    robot = ScriptedRobot(SCENE)
+    run_framework(robot, params)
+    assert sorted(left for left, _ in robot.probes) == [False, True]  # one round, both fingers
+    params.probe_all_unstable = False
+    robot = ScriptedRobot(SCENE)
+    trace = run_framework(robot, params)
+    assert len(robot.probes) == 2 and trace.rounds == 2  # one probe per round
+
+
+def test_detections_raise_the_contact_stability():
+    params = FrameworkParams(stability=grasping.stability_params(threshold=0.99), probe_budget=1,
+                             probe_all_unstable=False)
+    before = run_framework(ScriptedRobot(SCENE, detect=True), params)
+    hits = [e for e in before.events if e["kind"] == "probe"][0]
+    assert hits["detected"] and hits["hit_updates"] > 0
+
+
+def test_nothing_on_the_table_and_no_table():
+    trace = run_framework(ScriptedRobot(table_points()))
+    assert trace.termination == "no_object" and trace.outcome == "not_executed"
+    rng = np.random.default_rng(0)
+    blob = rng.normal((0.0, 0.0, 1.0), 0.02, (2000, 3))
+    trace = run_framework(ScriptedRobot(blob))
+    assert trace.termination in ("no_table", "no_object")
+
+
+def test_out_of_reach_no_candidate_and_no_reachable_probe(monkeypatch):
+    robot = ScriptedRobot(SCENE)
+    robot.reach = {"shoulder": (-3.0, 0.0, 0.95)}
+    assert run_framework(robot).termination == "no_reachable_grasp"
+
+    monkeypatch.setattr(loop_module, "_probe_wrist", lambda c, reach: None)
+    params = FrameworkParams(stability=grasping.stability_params(threshold=0.99))
+    trace = run_framework(ScriptedRobot(SCENE), params)
+    assert trace.termination == "no_reachable_probe" and trace.probes == 0
+    assert any(e["kind"] == "skip" for e in trace.events)
+    monkeypatch.undo()
+
+    monkeypatch.setattr(loop_module.grasping, "plan_grasps", lambda *a, **k: SimpleNamespace(grasps=[]))
+    assert run_framework(ScriptedRobot(SCENE)).termination == "no_candidate"
+
+
+def test_an_exception_in_the_pipeline_is_a_named_outcome():
+    class Broken(ScriptedRobot):
+        def capture(self):
+            raise RuntimeError("camera unplugged")
+
+    trace = run_framework(Broken(SCENE))
+    assert trace.termination == "error" and "camera unplugged" in trace.detail
+
+
+def test_bad_parameters_raise_by_name():
+    with pytest.raises(ValueError, match="probe_budget"):
+        run_framework(ScriptedRobot(SCENE), FrameworkParams(probe_budget=-1))
+    with pytest.raises(ValueError, match="cloud"):
+        FrameworkParams(cloud="lidar").validate()
+    with pytest.raises(ValueError, match="condition"):
+        FrameworkParams.preset("thesis", "teleop")
+    with pytest.raises(ValueError, match="name"):
+        FrameworkParams.preset("draft")
+
+
+def test_presets_hold_the_text_and_deployed_values():
+    t, d = FrameworkParams.preset("thesis"), FrameworkParams.preset("deployed")
+    assert (t.stability.k, t.stability.threshold, t.probe_all_unstable) == (40, 0.7, True)
+    assert (d.stability.k, d.stability.threshold, d.probe_all_unstable) == (10, 0.9, False)
+    b = FrameworkParams.preset("thesis", "baseline")
+    assert (b.cloud, b.probe) == ("kinect", False)
+
+
+def test_baseline_plans_on_the_kinect_points(tmp_path):
+    robot = ScriptedRobot(SCENE)
+    trace = run_framework(robot, FrameworkParams.preset("thesis", "baseline"))
+    assert trace.termination == "unchecked_grasp" and not any(e["kind"] == "map" for e in trace.events)
+    trace.write_json(tmp_path / "t.json")
+    d = json.loads((tmp_path / "t.json").read_text())
+    assert d["termination"] == "unchecked_grasp" and d["seconds"]["total"] > 0
+    assert set(TERMINATIONS) >= {"stable_grasp", "probe_budget", "no_reachable_probe", "no_object"}
+
+
+def test_simulated_trial_is_deterministic_and_named():
+    from pretouch.experiments.ch5 import table51_trial
+
+    a = table51_trial({"object": "juice_bottle", "condition": "framework"}, 7)
+    b = table51_trial({"object": "juice_bottle", "condition": "framework"}, 7)
+    assert a == b
+    assert a["termination"] in TERMINATIONS and a["outcome"] in (
+        "success", "unreachable", "collision", "miss", "slip", "crushed", "not_executed")
+
+
+def test_blocked_probes_do_not_count_and_are_not_retried():
+    class Blocked(ScriptedRobot):
+        def probe(self, wrist, direction, left, opening):
+            self.probes.append((bool(left), opening))
+            empty = ProbeReadings(np.empty((0, 3)), np.empty((0, 3)), np.empty(0, bool), np.empty(0), np.empty(0),
+                                  np.empty(0))
+            return ProbeResult(empty, "blocked: collision: palm with object 0", 0.0)
+
+    robot = Blocked(SCENE)
+    trace = run_framework(robot, FrameworkParams(stability=grasping.stability_params(threshold=0.99)))
+    assert trace.termination == "no_reachable_probe" and trace.probes == 0 and len(robot.probes) > 0
+    centroids = np.array([e["contact"]["centroid"] for e in trace.events if e["kind"] == "probe_blocked"])
+    gaps = np.linalg.norm(centroids[:, None] - centroids[None], axis=2) + np.eye(len(centroids))
+    assert gaps.min() >= loop_module.BLOCKED_RADIUS  # no area tried twice
+
+
+def test_explored_areas_are_not_probed_again():
+    trace = run_framework(ScriptedRobot(SCENE), FrameworkParams(stability=grasping.stability_params(threshold=0.99),
+                                                                probe_budget=6))
+    c = np.array([e["contact"]["centroid"] for e in trace.events if e["kind"] == "probe"])
+    assert len(c) >= 2
+    gaps = np.linalg.norm(c[:, None] - c[None], axis=2) + np.eye(len(c))
+    assert gaps.min() >= loop_module.BLOCKED_RADIUS
+
+
+def test_rolled_probe_keeps_the_pad_and_its_direction():
+    from pretouch.world import Gripper
+    from pretouch.world.gripper import grasp_pose
+
+    w = grasp_pose([0.1, 0.05, 0.85], [0.6, 0.8, 0.0], [-0.8, 0.6, 0.0])
+    g = Gripper()
+    for left in (True, False):
+        pad = np.asarray(g.fingertip(w, 0.08, left))
+        f = flipped_probe_wrist(w, pad[:3, 3])
+        pad_f = np.asarray(g.fingertip(f, 0.08, left))
+        np.testing.assert_allclose(pad_f[:3, 3], pad[:3, 3], atol=1e-12)
+        np.testing.assert_allclose(f[:3, 1], w[:3, 1], atol=1e-12)       # the probing direction stays
+        np.testing.assert_allclose(f[:3, [0, 2]], -w[:3, [0, 2]], atol=1e-12)  # approach and up reversed
+        assert np.isclose(np.linalg.det(f[:3, :3]), 1.0)
