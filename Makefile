@@ -15,7 +15,7 @@ APT_PACKAGES := g++ make pkg-config python3-dev python3-venv \
   libpcl-dev liboctomap-dev libeigen3-dev libfftw3-dev libgtest-dev libembree-dev \
   gcc-avr avr-libc binutils-avr simavr libsimavr-dev
 # What the build and the tests need, the optional extras (trimesh, rerun-sdk) included.
-PIP_PACKAGES := numpy matplotlib scipy pytest hypothesis scikit-build-core pybind11 cmake ninja trimesh rerun-sdk
+PIP_PACKAGES := numpy matplotlib scipy pytest hypothesis scikit-build-core pybind11 cmake ninja trimesh rerun-sdk 'dask[distributed]'
 
 SOURCES := $(shell find cpp bindings firmware cmake tests/cpp tests/firmware -type f 2>/dev/null) \
   CMakeLists.txt tests/CMakeLists.txt pyproject.toml
@@ -72,6 +72,7 @@ bench: build
 	$(PY) benchmarks/bench_table31.py
 	$(PY) benchmarks/bench_planner.py
 	$(PY) benchmarks/bench_map.py
+	$(PY) benchmarks/bench_trial.py
 
 # The README's two commands on a fresh clone of the committed HEAD (see .ci/run).
 ci:
