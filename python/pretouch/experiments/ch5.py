@@ -1,0 +1,146 @@
+"""Thesis Table 5.1 in the simulator: the coffee press and the partially transparent bottle.
+
+One trial (:func:`table51_trial`) places the object at a random position and yaw on the
+table, captures a simulated Kinect frame with its own noise seed and runs one condition of
+:data:`pretouch.framework.CONDITIONS` through :func:`pretouch.framework.run_framework`:
+
+- ``baseline``: the original cluster planner (plain PCA) on the segmented Kinect points;
+- ``map_no_probe``: weighted PCA on the map with priors, no probing;
+- ``framework``: Algorithm 1 (weighted PCA, stability, pretouch exploration).
+
+:func:`run_table51` runs the trials through :func:`pretouch.experiments.runner.run_trials`
+and :func:`summarize` gives success rates with Wilson 95 % intervals and probe counts.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+
+import numpy as np
+
+from ..framework import CONDITIONS, FrameworkParams, SimulatedRobot, derive_seed, run_framework
+from ..world import Scene
+from ..world.scene import ObjectEntry
+from .runner import run_trials, wilson_interval
+
+__all__ = ["OBJECTS", "THESIS_TABLE51", "trial_scene", "table51_trial", "table51_tasks", "run_table51",
+           "summarize"]
+
+#: Table 5.1's objects: the thesis's name -> the library kind.
+OBJECTS = {"coffee press": "coffee_press", "bottle": "juice_bottle"}
+
+#: Table 5.1 (docs/reference.md section 3): mean probes before grasping, trials, successes.
+THESIS_TABLE51 = {"coffee_press": (1.54, 12, 12), "juice_bottle": (0.40, 10, 9)}
+
+#: Where the object's centre is drawn [m] (world x, y) in front of the robot, and the camera
+#: target of ``scenes/coffee_press.toml``.
+REGION = (-0.05, 0.15, -0.12, 0.12)
+CAMERA_TARGET = (0.05, 0.0, 0.75)
+
+
+def trial_scene(kind: str, seed: int) -> Scene:
+    """The object alone on the table at a position and yaw drawn from ``seed``."""
+    rng = np.random.default_rng(derive_seed(seed, 2))
+    x = float(rng.uniform(REGION[0], REGION[1]))
+    y = float(rng.uniform(REGION[2], REGION[3]))
+    yaw = float(rng.uniform(-180.0, 180.0))
+    scene = Scene(camera_target=CAMERA_TARGET)
+    scene.objects.append(ObjectEntry(kind=kind, name=kind, x=x, y=y, yaw_deg=yaw))
+    return scene
+
+
+def table51_trial(config: dict, seed: int) -> dict:
+    """One trial: ``config`` {"object": library kind, "condition": one of CONDITIONS,
+    "preset": "thesis" | "deployed"}; the result row (scalars)."""
+    kind, condition = config["object"], config["condition"]
+    preset = config.get("preset", "thesis")
+    scene = trial_scene(kind, seed)
+    robot = SimulatedRobot(scene, target=0, seed=seed, sensor=preset)
+    trace = run_framework(robot, FrameworkParams.preset(preset, condition))
+    e = scene.objects[0]
+    return {"x": round(e.x, 5), "y": round(e.y, 5), "yaw_deg": round(e.yaw_deg, 3),
+            "termination": trace.termination, "outcome": trace.outcome, "success": trace.success,
+            "probes": trace.probes, "rounds": trace.rounds, "detail": trace.detail[:200]}
+
+
+def table51_tasks(trials: int, objects=("coffee_press", "juice_bottle"), conditions=CONDITIONS,
+                  preset: str = "thesis", seed: int = 0) -> list[tuple[dict, int]]:
+    """Every (config, seed): the same ``trials`` seeds (scenes) for every condition."""
+    return [({"object": o, "condition": c, "preset": preset}, seed * 100000 + i)
+            for o in objects for c in conditions for i in range(trials)]
+
+
+def run_table51(output, trials: int = 10, scheduler: str | None = None, workers: int | None = None,
+                serial: bool = False, preset: str = "thesis", seed: int = 0, progress=None) -> list[dict]:
+    """Runs Table 5.1's trials into the CSV ``output`` (resumable); returns its rows."""
+    return run_trials(table51_trial, table51_tasks(trials, preset=preset, seed=seed), output, scheduler=scheduler,
+                      workers=workers, serial=serial, progress=progress)
+
+
+def summarize(rows: list[dict]) -> list[dict]:
+    """Per (object, condition): trials, successes, rate with its Wilson 95 % interval,
+    mean probes, the probe-count histogram, how often within 5 probes, outcome counts."""
+    groups: dict[tuple, list] = {}
+    for r in rows:
+        groups.setdefault((r["object"], r["condition"]), []).append(r)
+    out = []
+    for (obj, cond), rs in groups.items():
+        n = len(rs)
+        s = sum(r.get("success") == "true" for r in rs)
+        probes = [int(r["probes"]) for r in rs if r.get("probes", "") != ""]
+        lo, hi = wilson_interval(s, n)
+        out.append({"object": obj, "condition": cond, "trials": n, "successes": s, "rate": s / n if n else 0.0,
+                    "wilson_low": lo, "wilson_high": hi,
+                    "mean_probes": float(np.mean(probes)) if probes else 0.0,
+                    "probe_histogram": dict(sorted(Counter(probes).items())),
+                    "within_5_probes": sum(p <= 5 for p in probes),
+                    "outcomes": dict(Counter(r.get("outcome", "") for r in rs)),
+                    "terminations": dict(Counter(r.get("termination", "") for r in rs))})
+    return out
+
+
+def report(summary: list[dict]) -> str:
+    """Markdown table of :func:`summarize`'s rows with the thesis's Table 5.1 beside them."""
+    lines = ["| object | condition | trials | success | rate [Wilson 95 %] | mean probes | within 5 | outcomes | thesis |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for s in summary:
+        probes, n, ok = THESIS_TABLE51.get(s["object"], (None, None, None))
+        thesis = f"{ok}/{n} ({100 * ok / n:.0f} %), {probes} probes" if s["condition"] == "framework" and n else ""
+        outcomes = ", ".join(f"{k} {v}" for k, v in sorted(s["outcomes"].items()))
+        lines.append(f"| {s['object']} | {s['condition']} | {s['trials']} | {s['successes']} | "
+                     f"{100 * s['rate']:.0f} % [{100 * s['wilson_low']:.0f}, {100 * s['wilson_high']:.0f}] | "
+                     f"{s['mean_probes']:.2f} | {s['within_5_probes']} | {outcomes} | {thesis} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    """``python -m pretouch.experiments.ch5 [--trials N] [--scheduler ADDRESS] [--output DIR]``."""
+    import argparse
+    import json
+    from pathlib import Path
+
+    from ..runs import atomic_write_text
+
+    ap = argparse.ArgumentParser(prog="python -m pretouch.experiments.ch5", description="Table 5.1 in the simulator")
+    ap.add_argument("--trials", type=int, default=10, help="trials per object and condition")
+    ap.add_argument("--scheduler", default=None, help="address of a running Dask scheduler (default: local cluster)")
+    ap.add_argument("--workers", type=int, default=None, help="local worker processes (default: all cores)")
+    ap.add_argument("--preset", choices=("thesis", "deployed"), default="thesis")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--output", default="out/ch5")
+    args = ap.parse_args(argv)
+    if args.trials < 1:
+        ap.error(f"--trials must be >= 1, got {args.trials}")
+    out = Path(args.output)
+    rows = run_table51(out / f"table51_{args.preset}.csv", args.trials, args.scheduler, args.workers,
+                       preset=args.preset, seed=args.seed)
+    summary = summarize(rows)
+    atomic_write_text(out / f"table51_{args.preset}.json", json.dumps(summary, indent=2) + "\n")
+    text = report(summary)
+    atomic_write_text(out / f"table51_{args.preset}.md", text)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

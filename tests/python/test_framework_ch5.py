@@ -1,0 +1,36 @@
+"""Table 5.1's trial function, task list and summary."""
+
+import pytest
+
+from pretouch.experiments import ch5
+from pretouch.experiments.runner import wilson_interval
+
+
+def test_tasks_share_seeds_across_conditions():
+    tasks = ch5.table51_tasks(3)
+    assert len(tasks) == 2 * 3 * 3
+    seeds = {}
+    for config, seed in tasks:
+        seeds.setdefault((config["object"], config["condition"]), []).append(seed)
+    assert len({tuple(v) for v in seeds.values()}) == 1  # every condition sees the same scenes
+
+
+def test_trial_scene_is_seeded_and_on_the_region():
+    a, b = ch5.trial_scene("coffee_press", 4), ch5.trial_scene("coffee_press", 4)
+    assert (a.objects[0].x, a.objects[0].yaw_deg) == (b.objects[0].x, b.objects[0].yaw_deg)
+    assert ch5.trial_scene("coffee_press", 5).objects[0].x != a.objects[0].x
+    e = a.objects[0]
+    assert ch5.REGION[0] <= e.x <= ch5.REGION[1] and ch5.REGION[2] <= e.y <= ch5.REGION[3]
+    a.validate()
+
+
+def test_summary_counts_rates_and_intervals():
+    rows = [{"object": "bottle", "condition": "framework", "success": "true" if i < 9 else "false",
+             "probes": str(i % 3), "outcome": "success" if i < 9 else "slip", "termination": "stable_grasp"}
+            for i in range(10)]
+    (s,) = ch5.summarize(rows)
+    assert (s["trials"], s["successes"], s["rate"]) == (10, 9, 0.9)
+    assert (s["wilson_low"], s["wilson_high"]) == wilson_interval(9, 10)
+    assert s["mean_probes"] == pytest.approx(0.9) and s["probe_histogram"] == {0: 4, 1: 3, 2: 3}
+    assert s["outcomes"] == {"success": 9, "slip": 1} and s["within_5_probes"] == 10
+    assert "| bottle | framework | 10 | 9 | 90 % [60, 98] |" in ch5.report([s])
