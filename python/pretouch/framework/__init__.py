@@ -6,12 +6,13 @@
   ``FrameworkParams.preset("deployed")``), the named terminations
 - :mod:`.trace` -- :class:`Trace`, the full record of a run, as JSON
 
-Example
--------
->>> from pretouch.world import load_scene                      # doctest: +SKIP
->>> from pretouch.framework import SimulatedRobot, run_framework
->>> trace = run_framework(SimulatedRobot(load_scene("scenes/coffee_press.toml"), seed=1))
->>> trace.termination, trace.outcome, trace.probes
+Example (about a second)::
+
+    from pretouch.world import load_scene
+    from pretouch.framework import SimulatedRobot, run_framework
+    trace = run_framework(SimulatedRobot(load_scene("scenes/coffee_press.toml"), seed=1))
+    trace.termination, trace.outcome, trace.probes   # a named termination, the grasp's outcome
+    trace.write_json("trace.json")
 """
 
 from .loop import BLOCKED_RADIUS, CONDITIONS, TERMINATIONS, FrameworkParams, flipped_probe_wrist, object_cloud, run_framework
