@@ -12,6 +12,8 @@ subpackages. Imported with the package:
   PR2-like gripper and its fingertip sensors
 - :mod:`pretouch.mapping` -- OctoMap occupancy maps
 - :mod:`pretouch.perception` -- PCL point cloud files
+- :mod:`pretouch.assisted` -- pretouch-assisted grasp planning (thesis 4.2): ellipse fit,
+  probe planner, point cloud server, one trial
 - :mod:`pretouch.io` -- WAV files
 - :mod:`pretouch.data` -- data shipped with the package (the thesis authors' stimulus)
 - :mod:`pretouch.errors` -- the exceptions, all under :class:`PretouchError`
@@ -25,8 +27,8 @@ Imported on use (they pull in matplotlib or run programs):
 """
 
 from ._core import __version__
-from . import acoustics, data, dsp, errors, grasping, io, mapping, perception, sim, world
+from . import acoustics, assisted, data, dsp, errors, grasping, io, mapping, perception, sim, world
 from .errors import PretouchError
 
-__all__ = ["__version__", "PretouchError", "acoustics", "data", "dsp", "errors", "grasping", "io", "mapping",
+__all__ = ["__version__", "PretouchError", "acoustics", "assisted", "data", "dsp", "errors", "grasping", "io", "mapping",
            "perception", "sim", "world"]
