@@ -239,7 +239,9 @@ def plan_and_probe(world, cluster, camera_position, table_height: float, *, para
         Table top, world z [m].
     params : ProbeParams, optional
     sensor : SeashellSensor, optional
-        The fingertip sensor (``SeashellSensor(model=PipeAudioModel())`` by default).
+        The fingertip sensor (``SeashellSensor()``: the world's default, read through the
+        calibrated signal chain ``SimChainModel``). The gap a reading means is
+        ``PipeAudioModel.distance`` (the same cavity model) before a large face.
     seed : int
         Probe k reads with seed ``seed`` + k: the same seed, the same sequence.
     reach : dict, optional
@@ -260,7 +262,7 @@ def plan_and_probe(world, cluster, camera_position, table_height: float, *, para
     fitted = fit_ellipse(cloud)
     e = complete_depth(fitted, cam, cloud) if ellipse is None else ellipse
     reach = reach or {}
-    sensor = sensor or S.SeashellSensor(model=S.PipeAudioModel())
+    sensor = sensor or S.SeashellSensor()
     reader = sensor.model if hasattr(sensor.model, "distance") else S.PipeAudioModel()
     top = float(np.max(cloud[:, 2])) - params.top_margin
     bottom = float(table_height) + PALM_HALF_Z + params.table_clearance
