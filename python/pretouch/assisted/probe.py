@@ -68,12 +68,15 @@ class ProbeParams:
     opening : float
         Pad separation while probing [m]: 0.09, the widest.
     palm_margin : float
-        Clearance kept between the palm's front and the fitted ellipse [m]: 0.002.
+        Clearance kept between the palm's front and the fitted ellipse [m]: 0.001 (each
+        millimetre more tilts a 3.3 cm bottle's probe about 2 degrees further, which brings
+        the finger's front edge nearer the label, docs/decisions.md A4).
     max_tilt : float
         Largest tilt of the probe's axis off the normal [rad]: 40 deg.
     fit_margin : float
-        The palm clears the fitted ellipse grown by this [m]: 0.005 (a fit to the camera's
-        front arc comes out small, docs/decisions.md A2).
+        The palm clears the fitted ellipse grown by this [m]: 0 (the depth-completed fit
+        is within 2 mm on the bottles, docs/decisions.md A2; 5 mm tilted Coke bottle probes
+        to 29 degrees, where every probe collided).
     backoff_step, max_backoffs : float, int
         A start pose in collision moves out along the axis by ``backoff_step`` [m] (0.01),
         at most ``max_backoffs`` (2) times, before the probe is recorded "blocked".
