@@ -267,7 +267,8 @@ COMMANDS = (
 )
 
 # Examples for registered parsers that bring none of their own.
-_EXAMPLES = {"reproduce": "pretouch reproduce ch3 --output out/ch3 --readings 200"}
+_EXAMPLES = {"reproduce": "pretouch reproduce ch3 --output out/ch3 --readings 200\n"
+                           "  pretouch reproduce ch5 --trials 10 [--scheduler tcp://HOST:8786]"}
 
 
 def build_parser() -> argparse.ArgumentParser:

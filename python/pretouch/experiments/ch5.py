@@ -113,13 +113,31 @@ def report(summary: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main(argv=None) -> int:
-    """``python -m pretouch.experiments.ch5 [--trials N] [--scheduler ADDRESS] [--output DIR]``."""
-    import argparse
+def write_table51(output, trials: int = 10, scheduler: str | None = None, workers: int | None = None,
+                  preset: str = "thesis", seed: int = 0) -> str:
+    """Runs Table 5.1 into the folder ``output`` (``table51_<preset>.csv``, resumable, then
+    its ``.json`` summary and ``.md`` report); returns the report."""
     import json
     from pathlib import Path
 
     from ..runs import atomic_write_text
+
+    if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
+        raise ValueError(f"trials must be an integer >= 1, got {trials!r}")
+    out = Path(output)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = run_table51(out / f"table51_{preset}.csv", trials, scheduler, workers, preset=preset, seed=seed)
+    summary = summarize(rows)
+    atomic_write_text(out / f"table51_{preset}.json", json.dumps(summary, indent=2) + "\n")
+    text = report(summary)
+    atomic_write_text(out / f"table51_{preset}.md", text)
+    return text
+
+
+def main(argv=None) -> int:
+    """``python -m pretouch.experiments.ch5 [--trials N] [--scheduler ADDRESS] [--output DIR]``
+    (the same as ``pretouch reproduce ch5``)."""
+    import argparse
 
     ap = argparse.ArgumentParser(prog="python -m pretouch.experiments.ch5", description="Table 5.1 in the simulator")
     ap.add_argument("--trials", type=int, default=10, help="trials per object and condition")
@@ -131,14 +149,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.trials < 1:
         ap.error(f"--trials must be >= 1, got {args.trials}")
-    out = Path(args.output)
-    rows = run_table51(out / f"table51_{args.preset}.csv", args.trials, args.scheduler, args.workers,
-                       preset=args.preset, seed=args.seed)
-    summary = summarize(rows)
-    atomic_write_text(out / f"table51_{args.preset}.json", json.dumps(summary, indent=2) + "\n")
-    text = report(summary)
-    atomic_write_text(out / f"table51_{args.preset}.md", text)
-    print(text)
+    print(write_table51(args.output, args.trials, args.scheduler, args.workers, args.preset, args.seed))
     return 0
 
 

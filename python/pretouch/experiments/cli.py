@@ -1,5 +1,6 @@
-"""``pretouch reproduce ch3``: the chapter 3 experiments from the command line, and
-``pretouch reproduce calibrate``: a sensor model from a CSV of readings."""
+"""``pretouch reproduce ch3``: the chapter 3 experiments from the command line,
+``pretouch reproduce ch5``: Table 5.1's trials (on Dask), and ``pretouch reproduce
+calibrate``: a sensor model from a CSV of readings."""
 
 from __future__ import annotations
 
@@ -10,8 +11,14 @@ def _reproduce(args) -> int:
     from . import run_all
 
     if args.target == "ch3":
-        run_all(args.output, n_readings=args.readings, workers=args.workers, seed=args.seed,
+        run_all(args.output or "out/ch3", n_readings=args.readings, workers=args.workers, seed=args.seed,
                 only=args.only, fresh=args.fresh)
+        return 0
+    if args.target == "ch5":
+        from .ch5 import write_table51
+
+        print(write_table51(args.output or "out/ch5", args.trials, args.scheduler, args.workers,
+                            args.preset, args.seed))
         return 0
     from .calibration import fit_sensor_model, load_readings_csv
 
@@ -30,18 +37,24 @@ def _reproduce(args) -> int:
 
 def add_reproduce_parser(subparsers) -> argparse.ArgumentParser:
     """Adds the ``reproduce`` subcommand to an argparse subparsers object."""
-    p = subparsers.add_parser("reproduce", help="reproduce thesis chapter 3 on the simulated sensor",
-                              description="Run the chapter 3 experiments (ch3) or calibrate a "
-                                          "sensor model from readings (calibrate).")
-    p.add_argument("target", choices=["ch3", "calibrate"])
-    p.add_argument("--output", default="out/ch3", help="output folder (ch3)")
+    p = subparsers.add_parser("reproduce", help="reproduce the thesis: chapter 3 (sensor), chapter 5 (Table 5.1)",
+                              description="Run the chapter 3 experiments (ch3), Table 5.1's grasping "
+                                          "trials (ch5, on a local Dask cluster or --scheduler), or "
+                                          "calibrate a sensor model from readings (calibrate).")
+    p.add_argument("target", choices=["ch3", "ch5", "calibrate"])
+    p.add_argument("--output", default=None, help="output folder (default out/ch3 or out/ch5)")
     p.add_argument("--readings", type=int, default=1000, help="readings per distance (thesis: 1000)")
-    p.add_argument("--workers", type=int, default=2, help="threads")
+    p.add_argument("--workers", type=int, default=2, help="threads (ch3) or local Dask worker processes (ch5)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--only", nargs="*", help="fig36 fig37 fig38 fig39 table31 adaptive")
     p.add_argument("--fresh", action="store_true",
                    help="start over in a folder that holds a run (by default a rerun with the same "
                         "seed and readings resumes it, skipping finished experiments)")
+    p.add_argument("--trials", type=int, default=10, help="trials per object and condition (ch5)")
+    p.add_argument("--scheduler", default=None,
+                   help="address of a running Dask scheduler (ch5; default: a local cluster)")
+    p.add_argument("--preset", choices=("thesis", "deployed"), default="thesis",
+                   help="the framework's parameters (ch5): the thesis text or the deployed code's")
     p.add_argument("--csv", help="readings CSV with distance and frequency columns (calibrate)")
     p.add_argument("--distance-unit", choices=["m", "mm"], default="m")
     p.add_argument("--kind", choices=["linear", "monotone"], default="linear")
