@@ -11,6 +11,7 @@ pybind11_add_module(_core MODULE
   sim.cpp
   world.cpp
   grasping.cpp
+  haptics.cpp
 )
 target_link_libraries(_core PRIVATE pretouch::core)
 target_compile_definitions(_core PRIVATE PRETOUCH_VERSION="${PROJECT_VERSION}")

@@ -16,6 +16,7 @@ void pybind_perception(py::module_& m);
 void pybind_sim(py::module_& m);
 void pybind_world(py::module_& m);
 void pybind_grasping(py::module_& m);
+void pybind_haptics(py::module_& m);
 
 namespace {
 
@@ -65,4 +66,6 @@ PYBIND11_MODULE(_core, m) {
   pybind_world(world);
   py::module_ grasping = m.def_submodule("grasping", "object box, cluster grasp planner, grasp stability");
   pybind_grasping(grasping);
+  py::module_ haptics = m.def_submodule("haptics", "3-DOF proxy, forbidden-region fixtures, growing cloud");
+  pybind_haptics(haptics);
 }

@@ -55,3 +55,7 @@ target_sources(pretouch_core PRIVATE
   src/grasping/planner.cpp
   src/grasping/stability.cpp)
 target_link_libraries(pretouch_core PRIVATE pcl_kdtree)
+# haptics: the 3-DOF god-object proxy on a growing voxel-hashed sphere cloud (chapter 6)
+target_sources(pretouch_core PRIVATE
+  src/haptics/cloud.cpp
+  src/haptics/proxy.cpp)

@@ -31,3 +31,6 @@ pretouch_add_gtest(test_grasping cpp/test_grasping_box.cpp cpp/test_grasping_pla
 pretouch_add_gtest(test_reliability cpp/test_reliability.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(test_reliability PRIVATE Threads::Threads)
+# haptics: proxy closed forms, continuity, inserts from a second thread
+pretouch_add_gtest(test_haptics cpp/test_haptics.cpp)
+target_link_libraries(test_haptics PRIVATE Threads::Threads)
