@@ -11,6 +11,7 @@ subpackages. Imported with the package:
 - :mod:`pretouch.world` -- tabletop scenes, Embree ray casting, the Kinect-like camera, the
   PR2-like gripper and its fingertip sensors
 - :mod:`pretouch.mapping` -- OctoMap occupancy maps
+- :mod:`pretouch.haptics` -- the 1 kHz proxy with forbidden-region fixtures, devices
 - :mod:`pretouch.perception` -- PCL point cloud files
 - :mod:`pretouch.io` -- WAV files
 - :mod:`pretouch.data` -- data shipped with the package (the thesis authors' stimulus)
@@ -25,8 +26,8 @@ Imported on use (they pull in matplotlib or run programs):
 """
 
 from ._core import __version__
-from . import acoustics, data, dsp, errors, grasping, io, mapping, perception, sim, world
+from . import acoustics, data, dsp, errors, grasping, haptics, io, mapping, perception, sim, world
 from .errors import PretouchError
 
-__all__ = ["__version__", "PretouchError", "acoustics", "data", "dsp", "errors", "grasping", "io", "mapping",
+__all__ = ["__version__", "PretouchError", "acoustics", "data", "dsp", "errors", "grasping", "haptics", "io", "mapping",
            "perception", "sim", "world"]
