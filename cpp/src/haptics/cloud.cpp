@@ -76,16 +76,22 @@ std::size_t SphereCloud::insert(const Eigen::Matrix3Xd& points) {
       }
     }
   }
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (points_.size() + static_cast<std::size_t>(points.cols()) > std::numeric_limits<std::uint32_t>::max())
-    fail_argument("points", "within the cloud's capacity of 2^32 - 1 points", points.cols());
+  // The lock is taken per chunk, not per batch: a bulk load while the loop runs then
+  // delays an update by one chunk's insert (tens of microseconds), not the whole batch's.
+  constexpr Eigen::Index kChunk = 64;
   std::size_t added = 0;
-  for (Eigen::Index j = 0; j < points.cols(); ++j) {
-    const Eigen::Vector3d p = points.col(j);
-    if (has_duplicate_locked(p)) continue;
-    cells_[key_of(p)].push_back(static_cast<std::uint32_t>(points_.size()));
-    points_.push_back(p);
-    ++added;
+  for (Eigen::Index start = 0; start < points.cols(); start += kChunk) {
+    const Eigen::Index end = std::min<Eigen::Index>(points.cols(), start + kChunk);
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (points_.size() + static_cast<std::size_t>(end - start) > std::numeric_limits<std::uint32_t>::max())
+      fail_argument("points", "within the cloud's capacity of 2^32 - 1 points", points.cols());
+    for (Eigen::Index j = start; j < end; ++j) {
+      const Eigen::Vector3d p = points.col(j);
+      if (has_duplicate_locked(p)) continue;
+      cells_[key_of(p)].push_back(static_cast<std::uint32_t>(points_.size()));
+      points_.push_back(p);
+      ++added;
+    }
   }
   return added;
 }

@@ -33,6 +33,7 @@ HapticRenderer::HapticRenderer(const ProxyParams& params, double merge_distance)
   params_.validate();
   cloud_ = std::make_shared<SphereCloud>(params_.radius, merge_distance);
   candidates_.reserve(1024);
+  nearby_.reserve(1024);
   normals_.reserve(64);
 }
 
@@ -102,19 +103,28 @@ HapticState HapticRenderer::update(const Eigen::Vector3d& hip, double dt) {
   }
   Eigen::Vector3d p = proxy_;
   double budget = params_.max_step;
+  // Where the iterates can go: no projected move lengthens the distance to the HIP, so
+  // they stay in the ball of radius |HIP - proxy| around the HIP, and the path is at most
+  // max_step long, so they stay within max_step of the proxy. One gather of the spheres
+  // that can touch the smaller of the two balls serves all iterations.
+  const double to_hip = (hip - p).norm();
+  const Eigen::Vector3d centre = to_hip <= budget ? hip : p;
+  const double ball = (to_hip <= budget ? to_hip : budget) + r + tol;
+  const Eigen::Vector3d half = Eigen::Vector3d::Constant(ball);
+  candidates_.clear();
+  cloud_->gather_locked(centre - half, centre + half, candidates_);
+  nearby_.clear();
+  for (std::uint32_t i : candidates_)
+    if ((pts[i] - centre).squaredNorm() <= ball * ball) nearby_.push_back(pts[i]);
   int iterations = 0;
   int touching = 0;
   for (int it = 0; it <= params_.max_iterations; ++it) {
     const Eigen::Vector3d d = hip - p;
     const double reach = std::min({d.norm(), budget, r});
-    // Every sphere a move of length <= reach could touch has its centre within r + reach.
-    const Eigen::Vector3d half = Eigen::Vector3d::Constant(r + reach + tol);
-    candidates_.clear();
-    cloud_->gather_locked(p - half, p + half, candidates_);
     normals_.clear();
     touching = 0;
-    for (std::uint32_t i : candidates_) {
-      const Eigen::Vector3d off = p - pts[i];
+    for (const Eigen::Vector3d& c : nearby_) {
+      const Eigen::Vector3d off = p - c;
       const double dist = off.norm();
       if (dist < r + tol && dist > 0.0) {
         ++touching;
@@ -129,27 +139,28 @@ HapticState HapticRenderer::update(const Eigen::Vector3d& hip, double dt) {
     const Eigen::Vector3d move = move_full * (std::min(length, reach) / length);
     // Clip at the first sphere the segment p -> p + move enters.
     double t_hit = 1.0;
-    long hit = -1;
+    const Eigen::Vector3d* hit = nullptr;
     const double a = move.squaredNorm();
-    for (std::uint32_t i : candidates_) {
-      const Eigen::Vector3d off = p - pts[i];
-      const double c = off.squaredNorm() - r * r;
+    for (const Eigen::Vector3d& c : nearby_) {
+      const Eigen::Vector3d off = p - c;
       const double b = move.dot(off);
-      if (off.norm() < r + tol || b >= 0.0) continue;  // touching ones are in the projection
-      const double disc = b * b - a * c;
+      if (b >= 0.0) continue;  // moving away from this centre: no entry
+      const double c2 = off.squaredNorm();
+      if (c2 < (r + tol) * (r + tol)) continue;  // touching ones are in the projection
+      const double disc = b * b - a * (c2 - r * r);
       if (disc < 0.0) continue;
       const double t = (-b - std::sqrt(disc)) / a;
       if (t < t_hit) {
         t_hit = std::max(t, 0.0);
-        hit = static_cast<long>(i);
+        hit = &c;
       }
     }
     p += t_hit * move;
-    if (hit >= 0) {
+    if (hit) {
       // Land on the surface, not a rounding error inside it.
-      const Eigen::Vector3d off = p - pts[static_cast<std::size_t>(hit)];
+      const Eigen::Vector3d off = p - *hit;
       const double dist = off.norm();
-      if (dist < r && dist > 0.0) p = pts[static_cast<std::size_t>(hit)] + off * (r / dist);
+      if (dist < r && dist > 0.0) p = *hit + off * (r / dist);
     }
     budget -= t_hit * move.norm();
     ++iterations;

@@ -4,7 +4,7 @@
 /// radius r) that takes inserts while the 1 kHz loop queries it.
 ///
 /// Concurrency: one std::mutex guards the hash. The renderer takes it once per update (so
-/// an update sees one consistent cloud) and an insert takes it for the few points it adds.
+/// an update sees one consistent cloud) and an insert takes it per 64 points it adds.
 /// Why a mutex and not a double buffer: pretouch points arrive at about 20 Hz, a few at a
 /// time, so an insert holds the lock for microseconds; a double-buffered or copy-on-write
 /// index would copy a 300,000-point cloud per insert. The hash's buckets are reserved at
@@ -32,9 +32,10 @@ class SphereCloud {
   /// \param reserve_cells   hash buckets reserved up front (bounds rehash pauses)
   explicit SphereCloud(double cell_size, double merge_distance = 0.0, std::size_t reserve_cells = 1 << 16);
 
-  /// Adds `points` (3 x N, metres). All-or-nothing: a non-finite coordinate or one beyond
-  /// the hash's range (|x| < 2^20 cells) throws InputError naming `points` and the column,
-  /// and nothing is added. Duplicates (within merge_distance, also within the batch) are
+  /// Adds `points` (3 x N, metres). A non-finite coordinate or one beyond the hash's range
+  /// (|x| < 2^20 cells) throws InputError naming `points` and the column, and nothing is
+  /// added (the batch is checked first). The lock is taken per 64 points, so a concurrent
+  /// update may see part of a large batch, and waits at most one chunk. Duplicates (within merge_distance, also within the batch) are
   /// dropped. Returns the number of points added. Safe to call from any thread.
   std::size_t insert(const Eigen::Matrix3Xd& points);
 

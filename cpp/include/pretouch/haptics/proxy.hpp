@@ -14,8 +14,8 @@
 ///      exact least-squares projection, solved over the faces spanned by 1, 2 or 3 active
 ///      constraints: plane, crease, corner);
 ///   3. the proxy moves along the projected move, clipped at the first sphere the segment
-///      enters (an exact segment-sphere test over every point within reach), and at most
-///      min(r, remaining max_step) per iteration.
+///      enters (an exact segment-sphere test over every point within reach, gathered once
+///      per update), and at most min(r, remaining max_step) per iteration.
 /// Because every move is a segment tested against every sphere it could touch, the proxy
 /// never crosses a sphere, so it cannot pass a gap narrower than 2r between points; because
 /// the projection is exact and a move stops where the projected move vanishes, a proxy at
@@ -102,6 +102,7 @@ class HapticRenderer {
   Eigen::Vector3d previous_proxy_ = Eigen::Vector3d::Zero();
   // Scratch buffers reused across updates (no allocation in the loop once warm).
   std::vector<std::uint32_t> candidates_;
+  std::vector<Eigen::Vector3d> nearby_;  // the spheres within reach, copied contiguous
   std::vector<Eigen::Vector3d> normals_;
 };
 
