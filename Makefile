@@ -71,6 +71,7 @@ bench: build
 	$(PY) benchmarks/bench_camera.py
 	$(PY) benchmarks/bench_table31.py
 	$(PY) benchmarks/bench_planner.py
+	$(PY) benchmarks/bench_haptics.py
 
 # The README's two commands on a fresh clone of the committed HEAD (see .ci/run).
 ci:
