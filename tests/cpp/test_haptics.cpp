@@ -20,6 +20,7 @@ using Eigen::Vector3d;
 namespace {
 
 constexpr double kDt = 1e-3;
+constexpr double kPi = 3.14159265358979323846;
 
 ProxyParams spring_only() {
   ProxyParams p;
@@ -183,6 +184,23 @@ TEST(HapticsProxy, FastJumpsNeverCrossAWallOfSpheres) {
     ASSERT_GE(clearance(*r.cloud(), st.proxy), p.radius * (1 - 1e-9)) << "update " << i;
     ASSERT_GT(st.proxy.z(), 0.0) << "update " << i;
     ASSERT_TRUE(st.force.allFinite());
+  }
+}
+
+TEST(HapticsProxy, APocketOfTwelveTouchingSpheresStillHoldsTheProxyOut) {
+  // More touching spheres than the projection takes (8): the rest still block the move.
+  HapticRenderer r(spring_only());
+  const double rho = 0.002;
+  Eigen::Matrix3Xd ring(3, 12);
+  for (int i = 0; i < 12; ++i) ring.col(i) = Vector3d(rho * std::cos(i * kPi / 6), rho * std::sin(i * kPi / 6), 0);
+  r.cloud()->insert(ring);
+  r.update(Vector3d(0, 0, 0.01), kDt);
+  HapticState st = sweep(r, Vector3d(0, 0, 0.01), Vector3d(0, 0, -0.005), 100);
+  EXPECT_GE(st.active_constraints, 9);
+  for (int i = 0; i < 500; ++i) {
+    const double a = 0.05 * i;
+    st = r.update(Vector3d(0.0015 * std::cos(a), 0.0015 * std::sin(a), -0.005), kDt);
+    ASSERT_GE(clearance(*r.cloud(), st.proxy), r.params().radius * (1 - 1e-9)) << "update " << i;
   }
 }
 

@@ -1,13 +1,9 @@
 #include "pretouch/haptics/proxy.hpp"
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
-#include <limits>
 #include <thread>
-
-#include <Eigen/Dense>
 
 #include "pretouch/common/check.hpp"
 #include "pretouch/common/errors.hpp"
@@ -146,7 +142,9 @@ HapticState HapticRenderer::update(const Eigen::Vector3d& hip, double dt) {
       const double b = move.dot(off);
       if (b >= 0.0) continue;  // moving away from this centre: no entry
       const double c2 = off.squaredNorm();
-      if (c2 < (r + tol) * (r + tol)) continue;  // touching ones are in the projection
+      // Touching spheres are in the projection, unless there were more than it takes:
+      // then they stay in this test, where a move into one clips to t = 0 (no entry).
+      if (c2 < (r + tol) * (r + tol) && touching <= static_cast<int>(kMaxActive)) continue;
       const double disc = b * b - a * (c2 - r * r);
       if (disc < 0.0) continue;
       const double t = (-b - std::sqrt(disc)) / a;
