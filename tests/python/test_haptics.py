@@ -1,12 +1,14 @@
 """pretouch.haptics from Python: defaults from C++, keyword params, closed forms through the
 binding, NaN safety, inserts from a Python thread during the loop (the GIL is released),
-the workspace map, the simulated device and the CSV replay."""
+the workspace map, the simulated device, the CSV replay, and a property test of the
+proxy's invariants on random clouds and walks."""
 
 import math
 import threading
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from pretouch import haptics as H
 from pretouch._core import haptics as _h
@@ -170,3 +172,25 @@ def test_csv_replay_bad_files(tmp_path):
 def test_run_refuses_a_non_device():
     with pytest.raises(InputError, match="device must have"):
         H.run(H.HapticRenderer(), object(), 0.01)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 400), spread=st.floats(0.002, 0.03),
+       jump=st.floats(1e-4, 0.02))
+def test_proxy_never_enters_a_sphere_and_forces_stay_bounded(seed, n, spread, jump):
+    # Random clouds and random HIP walks (steps up to 2 cm, NaN dropouts): the proxy keeps
+    # out of every sphere, forces are finite and within the limit.
+    rng = np.random.default_rng(seed)
+    p = H.proxy_params(max_step=0.05)
+    r = H.HapticRenderer(p)
+    cloud = rng.uniform(-spread, spread, (n, 3))
+    r.insert(cloud)
+    hip = np.array([0.0, 0.0, spread + 0.01])
+    r.update(hip, 1e-3)
+    for i in range(150):
+        hip = np.clip(hip + rng.normal(0, jump, 3), -2 * spread - 0.01, 2 * spread + 0.01)
+        s = r.update([math.nan, 0, 0] if i % 37 == 36 else hip, 1e-3)
+        f = np.asarray(s.force)
+        assert np.all(np.isfinite(f)) and np.linalg.norm(f) <= p.force_limit * (1 + 1e-12)
+        clearance = np.min(np.linalg.norm(r.cloud.points - np.asarray(s.proxy), axis=1))
+        assert clearance >= p.radius * (1 - 1e-9) or not r.has_proxy
