@@ -223,6 +223,7 @@ TEST(HapticsProxy, ForceChangesBoundedlyAsTheHipCrossesOverlappingSpheres) {
   // The proxy's path over the bumps is at most a few times the HIP's; popping into the
   // next crease would be a step of order k r = 2.4 N.
   EXPECT_LT(worst, 3.0 * p.stiffness * step);
+  std::printf("row of spheres: worst force step %.3g N (k |dHIP| = %.3g N)\n", worst, p.stiffness * step);
 }
 
 TEST(HapticsProxy, ForceIsSaturatedInMagnitudeKeepingItsDirection) {
@@ -353,6 +354,7 @@ TEST(HapticsCloud, DuplicatesAreDroppedAndBadPointsRefusedWhole) {
   EXPECT_THROW(c.insert(far), pretouch::InputError);
   EXPECT_THROW(SphereCloud(0.0), pretouch::InputError);
   EXPECT_THROW(SphereCloud(0.003, 0.004), pretouch::InputError);
+  EXPECT_THROW(SphereCloud(0.003, 0.0, std::size_t{1} << 40), pretouch::InputError);
 }
 
 TEST(HapticsProxy, NonFiniteHipGivesZeroForceAndHoldsTheProxy) {

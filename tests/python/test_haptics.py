@@ -30,6 +30,13 @@ def test_bad_params_are_named(name, value):
         H.proxy_params(**{name: value})
 
 
+def test_proxy_params_pickle_by_fields():
+    import pickle
+    p = H.proxy_params(radius=0.004, damping=0.5)
+    q = pickle.loads(pickle.dumps(p))
+    assert (q.radius, q.damping, q.stiffness) == (0.004, 0.5, p.stiffness)
+
+
 def test_unknown_param_is_named():
     with pytest.raises(InputError, match="stifness is not a proxy parameter"):
         H.proxy_params(stifness=1.0)

@@ -35,6 +35,8 @@ SphereCloud::SphereCloud(double cell_size, double merge_distance, std::size_t re
   cell_ = cell_size;
   inv_cell_ = 1.0 / cell_size;
   merge_ = merge_distance;
+  // A bound on the up-front allocation (2^26 buckets, about 0.5 GiB of bucket array).
+  if (reserve_cells > (std::size_t{1} << 26)) fail_argument("reserve_cells", "<= 2^26", reserve_cells);
   cells_.reserve(reserve_cells);
 }
 

@@ -29,7 +29,7 @@ class SphereCloud {
   /// \param cell_size       voxel edge [m], finite and > 0 (the renderer uses its radius)
   /// \param merge_distance  a point closer than this [m] to a stored point is a duplicate
   ///                        and is dropped (finite, >= 0 and < cell_size)
-  /// \param reserve_cells   hash buckets reserved up front (bounds rehash pauses)
+  /// \param reserve_cells   hash buckets reserved up front (bounds rehash pauses), <= 2^26
   explicit SphereCloud(double cell_size, double merge_distance = 0.0, std::size_t reserve_cells = 1 << 16);
 
   /// Adds `points` (3 x N, metres). A non-finite coordinate or one beyond the hash's range
