@@ -76,6 +76,7 @@ bench: build
 	$(PY) benchmarks/bench_map.py
 	$(PY) benchmarks/bench_trial.py
 	$(PY) benchmarks/bench_probe.py
+	$(PY) benchmarks/bench_haptics.py
 
 # The README's two commands on a fresh clone of the committed HEAD (see .ci/run).
 ci:

@@ -17,6 +17,7 @@ subpackages. Imported with the package:
 - :mod:`pretouch.framework` -- Algorithm 1: grasp replanning and pretouch exploration on a robot
 - :mod:`pretouch.assisted` -- pretouch-assisted grasp planning (thesis 4.2): ellipse fit,
   probe planner, point cloud server, one trial
+- :mod:`pretouch.haptics` -- the 1 kHz proxy with forbidden-region fixtures, devices
 - :mod:`pretouch.io` -- WAV files
 - :mod:`pretouch.data` -- data shipped with the package (the thesis authors' stimulus)
 - :mod:`pretouch.errors` -- the exceptions, all under :class:`PretouchError`
@@ -32,8 +33,9 @@ Imported on use (they pull in matplotlib or run programs):
 """
 
 from ._core import __version__
-from . import acoustics, assisted, data, dsp, errors, framework, grasping, io, mapping, perception, sim, world
+from . import (acoustics, assisted, data, dsp, errors, framework, grasping, haptics, io, mapping, perception,
+               sim, world)
 from .errors import PretouchError
 
 __all__ = ["__version__", "PretouchError", "acoustics", "assisted", "data", "dsp", "errors", "framework",
-           "grasping", "io", "mapping", "perception", "sim", "world"]
+           "grasping", "haptics", "io", "mapping", "perception", "sim", "world"]
