@@ -6,7 +6,7 @@ find_package(FFTW3 REQUIRED)
 
 # Debian's PCLConfig pulls VTK (and through it Qt and MPI) into the link interface of
 # pcl_io and friends, and configuring then fails on a machine without every VTK module.
-# Disabling the VTK lookup gives VTK-free pcl_* targets (facts.md section 8).
+# Disabling the VTK lookup gives VTK-free pcl_* targets (docs/reference.md section 8).
 set(CMAKE_DISABLE_FIND_PACKAGE_VTK TRUE)
 # perception uses exactly these: io (PCD writer, LZF), filters (voxel grid, outlier
 # removal), features (normals), sample_consensus + segmentation (RANSAC plane with normals,

@@ -25,7 +25,7 @@ add_library(pretouch_core STATIC
   # sim: the seashell signal chain (noise, cavity, microphone, amplifier, ADC)
   src/sim/noise.cpp
   src/sim/chain.cpp
-  # world: scenes, Embree ray casting, Kinect-like camera, PR2-like gripper (issue 5)
+  # world: scenes, Embree ray casting, Kinect-like camera, PR2-like gripper
   src/world/mesh.cpp
   src/world/material.cpp
   src/world/world.cpp

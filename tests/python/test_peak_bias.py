@@ -11,7 +11,7 @@ def test_pure_tones_favour_the_tone_estimators():
     assert worst["grandke"] < 1e-6           # exact for Hann magnitudes
     assert worst["jacobsen"] < 0.006          # K = 1.36 (Jacobsen and Kootsookos 2007)
     assert worst["log_parabolic"] < 0.02      # Gaussian interpolation's Hann bias
-    # eq. (3.20) on |X|^2 instead of |X| errs by about 0.14 bins (facts.md section 1).
+    # eq. (3.20) on |X|^2 instead of |X| errs by about 0.14 bins (docs/reference.md section 1).
     assert worst["jacobsen_on_psd"] == pytest.approx(0.14, abs=0.01)
 
 

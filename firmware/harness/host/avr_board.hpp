@@ -38,7 +38,7 @@ FirmwareEntry firmware_by_name(const std::string& name);
 
 /// Timing assumptions of the host model (the simavr run is cycle-exact instead).
 struct AvrTiming {
-  double f_cpu_hz = 16e6;         ///< facts.md section 5: ATmega168PA at 16 MHz
+  double f_cpu_hz = 16e6;         ///< docs/reference.md section 5: ATmega168PA at 16 MHz
   double isr_entry_cycles = 20;   ///< 4 response + 3 jmp + ~13 prologue (avr-gcc -Os)
   double isr_exit_cycles = 16;    ///< epilogue pops + reti
   double access_cycles = 2;       ///< one lds/sts per register access

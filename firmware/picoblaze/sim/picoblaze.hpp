@@ -18,7 +18,7 @@ namespace pretouch::picoblaze {
 
 constexpr int kProgramSize = 1024;
 constexpr int kStackDepth = 31;
-constexpr double kClockHz = 25e6;        // WG006 FPGA clock (facts.md section 5)
+constexpr double kClockHz = 25e6;        // WG006 FPGA clock (docs/reference.md section 5)
 constexpr int kClocksPerInstruction = 2;
 
 struct Program {

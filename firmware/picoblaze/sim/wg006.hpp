@@ -1,5 +1,5 @@
 // Models of the PR2 WG006 gripper FPGA peripherals as the PicoBlaze sees them
-// (facts.md section 5): SPI master with clock divisor and two chip selects, timers
+// (docs/reference.md section 5): SPI master with clock divisor and two chip selects, timers
 // A (0.1 ms tick) and B (1 us tick) with compare, counter and overflow flag, and the
 // 512-byte pressure buffer with timestamp latch, index pointer, ready and busy.
 #pragma once

@@ -30,7 +30,7 @@ def pure_tone_errors(n: int = 1024, offsets=None) -> dict:
     """Largest |error| [bins] of each estimator on Hann-windowed pure tones.
 
     Also reports ``jacobsen_on_psd``: eq. (3.20) fed power values (|X|^2) as if they were
-    magnitudes, the mistake facts.md warns about.
+    magnitudes, the mistake docs/reference.md section 1 warns about.
     """
     offsets = np.linspace(-0.49, 0.49, 99) if offsets is None else np.asarray(offsets)
     window = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(n) / n)

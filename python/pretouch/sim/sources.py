@@ -120,7 +120,7 @@ class BandLimitedNoise(Source):
     """White noise band-limited to [low, high] (thesis 3.4.3: 6-12 kHz).
 
     The skirts fall 60 dB within 5 % of each edge, steeper than the thesis's real
-    stimulus (``shared/data/stimulus``; use :class:`WavSource` for that one).
+    stimulus (:func:`pretouch.data.stimulus_path`; use :class:`WavSource` for that one).
 
     Parameters
     ----------

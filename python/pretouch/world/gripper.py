@@ -1,6 +1,6 @@
 """The PR2-like gripper: geometry, collision, reach and grasp outcome (C++ core).
 
-Wrist frame: x = approach, y = closing (left finger +y), facts.md section 4 dimensions;
+Wrist frame: x = approach, y = closing (left finger +y), docs/reference.md section 4 dimensions;
 opening up to 0.09 m. :func:`grasp` runs reach -> approach sweep -> close -> friction cone
 -> squeeze -> lift and reports ``outcome`` in {"success", "unreachable", "collision",
 "miss", "slip", "crushed"} with a ``reason``; thresholds in ``docs/world.md``.

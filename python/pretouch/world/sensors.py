@@ -39,9 +39,9 @@ from .gripper import reachability
 
 #: The thesis's detection threshold (lower quartile of the readings at 3 mm) [Hz].
 THESIS_THRESHOLD = 9500.0
-#: The deployed code's threshold [Hz] (facts.md section 3).
+#: The deployed code's threshold [Hz] (docs/reference.md section 3).
 DEPLOYED_THRESHOLD = 8650.0
-#: Deployed probing: 0.2 mm per reading [m] and give up after 19 s (facts.md section 3).
+#: Deployed probing: 0.2 mm per reading [m] and give up after 19 s (docs/reference.md section 3).
 DEPLOYED_STEP_PER_READING = 0.2e-3
 DEPLOYED_GIVE_UP = 19.0
 #: Wrist-frame x of the IR beams, channels 1-4 [m] (assumed, sensors.hpp), from the C++ model.

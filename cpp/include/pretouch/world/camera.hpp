@@ -1,6 +1,6 @@
 #pragma once
 /// \file camera.hpp
-/// A Kinect v1-like structured-light depth camera (facts.md section 6). Frames: the
+/// A Kinect v1-like structured-light depth camera (docs/reference.md section 6). Frames: the
 /// camera's optical frame, z forward, x right, y down (ROS `*_optical_frame`); its pose
 /// maps that frame to the world.
 ///
@@ -41,7 +41,7 @@ enum class PixelStatus : std::uint8_t {
   OutOfRange = 6,     ///< depth outside [min_range, max_range]
 };
 
-/// Intrinsics and error model. Defaults: Kinect v1 (facts.md section 6).
+/// Intrinsics and error model. Defaults: Kinect v1 (docs/reference.md section 6).
 struct CameraParams {
   int width = 640;
   int height = 480;

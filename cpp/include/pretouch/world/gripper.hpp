@@ -1,6 +1,6 @@
 #pragma once
 /// \file gripper.hpp
-/// A PR2-like parallel gripper (facts.md section 4): boxes in the wrist frame, x = approach,
+/// A PR2-like parallel gripper (docs/reference.md section 4): boxes in the wrist frame, x = approach,
 /// y = closing (the left finger at +y), z = x cross y. Lengths [m], forces [N].
 ///
 /// Geometry, wrist frame: palm x in [0.04, 0.138], |y| <= 0.0755, |z| <= 0.026; fingers
@@ -68,7 +68,7 @@ struct Reachability {
 
 struct GraspParams {
   double opening = 0.09;            ///< [m] while approaching
-  double pregrasp_distance = 0.10;  ///< [m] (facts.md section 4)
+  double pregrasp_distance = 0.10;  ///< [m] (docs/reference.md section 4)
   double approach_step = 0.005;     ///< [m] collision sweep step
   double effort = 25.0;             ///< [N] closing force
   double gravity = 9.81;            ///< [m/s^2]

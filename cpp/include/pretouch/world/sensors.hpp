@@ -25,7 +25,7 @@ namespace pretouch::world {
 
 /// How the pipe opening is sampled by rays.
 struct SeashellParams {
-  /// Opening radius a [m]: the thesis's brass pipe (facts.md section 2), 2.5 mm.
+  /// Opening radius a [m]: the thesis's brass pipe (docs/reference.md section 2), 2.5 mm.
   double pipe_radius = 2.5e-3;
   /// Rings of rays over the opening's disk at r = a k / disk_rings, k = 1..disk_rings,
   /// plus the centre ray; 2 rings x 8 rays = 17 rays (the disk's mean gap within about
@@ -100,7 +100,7 @@ struct BeamParams {
   /// Receiver byte (8-bit ADC) with the beam clear and fully blocked: the photodiode amplifier
   /// output rises as the light falls. 20 and 250: assumed rails.
   double clear_byte = 20.0, dark_byte = 250.0;
-  /// Deployed host code: byte x 4 above 800 is broken (facts.md section 5).
+  /// Deployed host code: byte x 4 above 800 is broken (docs/reference.md section 5).
   double broken_threshold = 800.0;
   void validate() const;
 };
