@@ -163,7 +163,9 @@ def run(source, output, preset: str = "thesis", seed: int = 0, progress=print) -
     """``pretouch map``: a PCD file or a scene file through :func:`infer_shape`, to files.
 
     Writes to ``output``: ``segmentation.png`` (table, objects, shadows), ``fig5_2.png``
-    (the raw cloud; the map after the priors coloured by probability 0.5-1.0),
+    (the raw cloud; the map after the priors coloured by probability 0.5-1.0), with a
+    scene also ``fig5_5.png`` (one sideways pretouch probe of the target: the map around it
+    before and after the probe's inverse-model update),
     ``map.ot`` (probabilities, for octovis) and ``map.bt`` (maximum likelihood),
     ``probabilistic_cloud.csv`` (x, y, z [m], p of the cells with p > 0.5),
     ``summary.json`` and ``summary.md``, and ``manifest.json`` last. With a scene file the
@@ -227,11 +229,12 @@ def run(source, output, preset: str = "thesis", seed: int = 0, progress=print) -
         "mean_p_before": p_before, "mean_p_after": p_after,
         "seconds": shape.seconds,
     }
+    truth_index = _true_object(world, shape.object_points) if world is not None else None
     if world is not None:
         from .mapping.coverage import coverage, object_cells
 
         progress("map: coverage of the target's true volume")
-        truth = object_cells(world, _true_object(world, shape.object_points), m.resolution)
+        truth = object_cells(world, truth_index, m.resolution)
         for key, mp in (("before", before), ("after", m)):
             c = coverage(mp, truth, scene.table_height)
             summary[f"coverage_{key}"] = {"recall": c.recall, "precision": c.precision,
@@ -252,11 +255,42 @@ def run(source, output, preset: str = "thesis", seed: int = 0, progress=print) -
         rows = np.column_stack([pc.centers, pc.probability])
         atomic_write_text(out / "probabilistic_cloud.csv",
                           "x_m,y_m,z_m,p\n" + "".join(f"{x:.4f},{y:.4f},{z:.4f},{q:.4f}\n" for x, y, z, q in rows))
+        if world is not None:
+            progress("map: one pretouch probe of the target (Fig. 5.5)")
+            summary["probe"] = _probe_figure(out / "fig5_5.png", world, truth_index, m, out / "map.ot", seed)
         atomic_write_json(out / "summary.json", summary)
         atomic_write_text(out / "summary.md", _markdown(summary))
     manifest.finish()
     progress(f"map: wrote {out}")
     return summary
+
+
+def _probe_figure(path, world, target: int, occupancy_map, map_file, seed: int) -> dict:
+    """A sideways seashell probe of object ``target`` (the probe of ``pretouch record``),
+    its readings through the pretouch inverse model into a copy of the map, and the
+    before/after figure. Returns what the probe did; an object too wide for the open gripper
+    is skipped with the reason."""
+    from .mapping import OccupancyMap
+    from .mapping.figures import fig5_5
+    from .mapping.probe import insert_probe, probe_readings
+    from .runs import atomic_path
+    from .world import sensors as S
+    from .world.record import START_GAP, probe_pose
+
+    try:
+        wrist = probe_pose(world, target)
+    except ValueError as e:
+        return {"skipped": str(e)}
+    motion = S.approach(world, wrist, [0, -1, 0], max_distance=START_GAP + 0.005, seed=seed,
+                        sensors=[S.SeashellSensor()])
+    readings = probe_readings(motion, world)
+    after = OccupancyMap.read_full(str(map_file))
+    stats = insert_probe(after, readings)
+    centre = readings.origins[-1]
+    with atomic_path(path) as p:
+        fig5_5(p, occupancy_map, after, readings, centre - 0.03, centre + 0.03)
+    return {"stop_reason": motion.stop_reason, "readings": int(len(readings.detected)),
+            "detections": int(stats.detections)}
 
 
 def _markdown(s: dict) -> str:
@@ -278,4 +312,10 @@ def _markdown(s: dict) -> str:
         if c:
             lines.append(f"| true volume covered {key} the priors: recall / precision | "
                          f"{c['recall']:.3f} / {c['precision']:.3f} ({c['true_cells']} true cells) |")
+    probe = s.get("probe")
+    if probe:
+        lines.append("| one sideways pretouch probe (Fig. 5.5) | " + (
+            f"skipped: {probe['skipped']}" if "skipped" in probe else
+            f"stopped by {probe['stop_reason']} after {probe['readings']} readings, "
+            f"{probe['detections']} detection(s)") + " |")
     return "\n".join(lines) + "\n"

@@ -83,3 +83,15 @@ def test_map_errors_are_one_line_with_status_2(tmp_path, capsys, argv, message):
     assert _status(argv) == 2
     errors = [line for line in capsys.readouterr().err.splitlines() if "error" in line]
     assert len(errors) == 1 and message in errors[0] and errors[0].startswith("pretouch map: error:")
+
+
+def test_a_scene_map_adds_one_pretouch_probe_of_the_target(tmp_path):
+    """Fig. 5.5: the sideways probe of the paper box stops on its seashell detection, and the
+    detection raises the map where the box's face is."""
+    assert main(["map", str(SCENES / "reactive_grasp.toml"), "--output", str(tmp_path)]) == 0
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["probe"]["stop_reason"] == "seashell" and s["probe"]["detections"] == 1
+    assert (tmp_path / "fig5_5.png").stat().st_size > 10_000
+    # An object wider than the open gripper is not probed, and the summary says why.
+    assert main(["map", str(SCENES / "juice_bottle.toml"), "--output", str(tmp_path / "b")]) == 0
+    assert "wide" in json.loads((tmp_path / "b" / "summary.json").read_text())["probe"]["skipped"]
