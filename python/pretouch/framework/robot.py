@@ -19,34 +19,16 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from .. import _checks
-from ..mapping.probe import ProbeReadings, pipe_distance
-from ..world import KinectCamera, SeashellSensor, approach, grasp as world_grasp, move_to, seashell_geometry
+from ..mapping.probe import ProbeReadings, probe_readings
+from ..world import KinectCamera, SeashellSensor, approach, grasp as world_grasp, move_to
 
-__all__ = ["motion_readings", "DepthCapture", "ProbeResult", "GraspOutcome", "Robot", "SimulatedRobot", "derive_seed"]
+__all__ = ["DepthCapture", "ProbeResult", "GraspOutcome", "Robot", "SimulatedRobot", "derive_seed"]
 
 
 def derive_seed(seed: int, *stream: int) -> int:
     """A 64-bit seed for sub-stream ``stream`` of ``seed`` (numpy's SeedSequence): the
     camera, each probe and each trial get independent, reproducible noise."""
     return int(np.random.SeedSequence([_checks.seed("seed", seed), *stream]).generate_state(1, np.uint64)[0])
-
-
-def motion_readings(motion, world, opening: float, left: bool) -> ProbeReadings:
-    """The pipe-opening pose, detection and distance of each seashell reading of a straight
-    approach (:func:`pretouch.world.approach`): the wrist at the reading's time, the pipe's
-    h(f0) as the Hz -> m model (:func:`pretouch.mapping.probe.pipe_distance`)."""
-    log = motion.logs["seashell"]
-    t = np.asarray(log["time"], float)
-    wrists = np.asarray(motion.wrist, float)
-    origins, axes = np.empty((len(t), 3)), np.empty((len(t), 3))
-    for k, tk in enumerate(t):
-        wrist = wrists[0].copy()
-        for d in range(3):  # a straight motion: translation interpolated, orientation fixed
-            wrist[d, 3] = np.interp(tk, motion.time, wrists[:, d, 3])
-        g = seashell_geometry(world, wrist, opening, left=left)
-        origins[k], axes[k] = g.origin, g.direction
-    freq = np.asarray(log["frequency"], float)
-    return ProbeReadings(origins, axes, np.asarray(log["detected"], bool), pipe_distance()(freq), t, freq)
 
 
 @dataclass
@@ -183,7 +165,9 @@ class SimulatedRobot:
         motion = approach(self.world, wrist, np.asarray(direction, float), max_distance=self.probe_length,
                           opening=opening, sensors=[shell], stop_on=("seashell",),
                           seed=derive_seed(self.seed, 1, k))
-        readings = motion_readings(motion, self.world, opening, bool(left))
+        # The readings' distances through the fingertip cavity the readings came from
+        # (pretouch.mapping.probe.cavity_distance), as any probe of the map.
+        readings = probe_readings(motion, self.world, opening=opening, left=bool(left))
         return ProbeResult(readings, motion.stop_reason, motion.travel)
 
     def execute(self, grasp) -> GraspOutcome:
