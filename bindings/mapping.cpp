@@ -58,6 +58,12 @@ PriorFormula formula_of(const std::string& s) {
   if (s == "add_log_odds") return PriorFormula::kAddLogOdds;
   pretouch::fail_argument("prior_formula", "'set' (thesis text) or 'add_log_odds' (deployed)", "'" + s + "'");
 }
+std::string spread_name(PretouchSpread s) { return s == PretouchSpread::kNone ? "none" : "deployed_rays"; }
+PretouchSpread spread_of(const std::string& s) {
+  if (s == "none") return PretouchSpread::kNone;
+  if (s == "deployed_rays") return PretouchSpread::kDeployedRays;
+  pretouch::fail_argument("pretouch_spread", "'none' (thesis text) or 'deployed_rays' (deployed)", "'" + s + "'");
+}
 std::string method_name(InsertMethod m) { return m == InsertMethod::kFast ? "fast" : "octomap"; }
 InsertMethod method_of(const std::string& s) {
   if (s == "fast") return InsertMethod::kFast;
@@ -75,7 +81,9 @@ void pybind_mapping(py::module_& m) {
                        double lambda_trans, double occlusion_max_length, double transparency_max_length,
                        const std::string& prior_formula, double clamping_min, double clamping_max,
                        double occupancy_threshold, bool threshold_inclusive, const std::string& insert_method,
-                       int early_stop, double max_range) {
+                       int early_stop, double max_range, const std::string& pretouch_spread,
+                       double pretouch_spread_length, double pretouch_spread_lambda_hit,
+                       double pretouch_spread_lambda_miss) {
              MapParams p;
              p.resolution = resolution;
              p.kinect_hit = kinect_hit;
@@ -96,6 +104,10 @@ void pybind_mapping(py::module_& m) {
              p.insert_method = method_of(insert_method);
              p.early_stop = early_stop;
              p.max_range = max_range;
+             p.pretouch_spread = spread_of(pretouch_spread);
+             p.pretouch_spread_length = pretouch_spread_length;
+             p.pretouch_spread_lambda_hit = pretouch_spread_lambda_hit;
+             p.pretouch_spread_lambda_miss = pretouch_spread_lambda_miss;
              p.validate();
              return p;
            }),
@@ -109,7 +121,11 @@ void pybind_mapping(py::module_& m) {
            py::arg("clamping_max") = d.clamping_max, py::arg("occupancy_threshold") = d.occupancy_threshold,
            py::arg("threshold_inclusive") = d.threshold_inclusive,
            py::arg("insert_method") = method_name(d.insert_method),
-           py::arg("early_stop") = d.early_stop, py::arg("max_range") = d.max_range)
+           py::arg("early_stop") = d.early_stop, py::arg("max_range") = d.max_range,
+           py::arg("pretouch_spread") = spread_name(d.pretouch_spread),
+           py::arg("pretouch_spread_length") = d.pretouch_spread_length,
+           py::arg("pretouch_spread_lambda_hit") = d.pretouch_spread_lambda_hit,
+           py::arg("pretouch_spread_lambda_miss") = d.pretouch_spread_lambda_miss)
       .def_static("preset", &MapParams::preset, py::arg("name"), "'thesis' (the defaults) or 'deployed'.")
       .def_static("preset_names", &MapParams::preset_names)
       .def("validate", &MapParams::validate)
@@ -120,6 +136,12 @@ void pybind_mapping(py::module_& m) {
       .def_readwrite("pretouch_miss", &MapParams::pretouch_miss)
       .def_readwrite("pretouch_range", &MapParams::pretouch_range)
       .def_readwrite("pretouch_miss_every", &MapParams::pretouch_miss_every)
+      .def_property(
+          "pretouch_spread", [](const MapParams& p) { return spread_name(p.pretouch_spread); },
+          [](MapParams& p, const std::string& s) { p.pretouch_spread = spread_of(s); })
+      .def_readwrite("pretouch_spread_length", &MapParams::pretouch_spread_length)
+      .def_readwrite("pretouch_spread_lambda_hit", &MapParams::pretouch_spread_lambda_hit)
+      .def_readwrite("pretouch_spread_lambda_miss", &MapParams::pretouch_spread_lambda_miss)
       .def_readwrite("lambda_occ", &MapParams::lambda_occ)
       .def_readwrite("lambda_trans", &MapParams::lambda_trans)
       .def_readwrite("occlusion_max_length", &MapParams::occlusion_max_length)
@@ -140,7 +162,8 @@ void pybind_mapping(py::module_& m) {
         std::ostringstream s;
         s << "MapParams(resolution=" << p.resolution << ", kinect_hit=" << p.kinect_hit
           << ", kinect_miss=" << p.kinect_miss << ", pretouch_hit=" << p.pretouch_hit
-          << ", pretouch_miss=" << p.pretouch_miss << ", lambda_occ=" << p.lambda_occ
+          << ", pretouch_miss=" << p.pretouch_miss << ", pretouch_spread='" << spread_name(p.pretouch_spread)
+          << "', lambda_occ=" << p.lambda_occ
           << ", lambda_trans=" << p.lambda_trans << ", prior_formula='" << formula_name(p.prior_formula)
           << "', clamping=(" << p.clamping_min << ", " << p.clamping_max << "), insert_method='"
           << method_name(p.insert_method) << "')";

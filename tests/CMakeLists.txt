@@ -13,7 +13,7 @@ pretouch_add_gtest(test_acoustics cpp/test_acoustics.cpp)
 pretouch_add_gtest(test_dsp cpp/test_welch.cpp cpp/test_spectrum.cpp cpp/test_peak.cpp
                    cpp/test_seashell_estimator.cpp)
 pretouch_add_gtest(test_mapping cpp/test_occupancy_map.cpp cpp/test_mapping_scan.cpp
-                   cpp/test_mapping_priors.cpp)
+                   cpp/test_mapping_priors.cpp cpp/test_mapping_pretouch.cpp)
 pretouch_add_gtest(test_perception cpp/test_cloud_io.cpp cpp/test_perception_tabletop.cpp
                    cpp/test_perception_shadows.cpp)
 pretouch_add_gtest(test_sim cpp/test_sim.cpp)

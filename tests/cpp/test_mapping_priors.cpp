@@ -170,6 +170,7 @@ TEST(MappingPretouch, AProbeTowardAPlaneRaisesThePlaneAndLowersTheCellsBefore) {
   for (double x = 0.051; x < 0.099; x += 0.005) EXPECT_LT(map.probability({x, 0.0025, 0.0025}), 0.5) << x;
   // Deployed: a miss on every 11th quiet reading only.
   MapParams dp = MapParams::preset("deployed");
+  dp.pretouch_spread = PretouchSpread::kNone;  // the sparse misses alone (spreading: test_mapping_pretouch)
   OccupancyMap sparse(dp);
   const ProbeStats d = sparse.insert_pretouch(origins, axes, detected, distances);
   EXPECT_LT(d.miss_updates, s.miss_updates / 5);

@@ -142,3 +142,58 @@ def test_figures_are_written(tmp_path, press, probe):
     insert_probe(after, r)
     out = fig5_5(tmp_path / "fig5_5.png", before, after, r, r.origins.min(0) - 0.01, r.origins.max(0) + 0.01)
     assert out.stat().st_size > 10_000
+
+
+def _s_m_after_one_probe(probe, params, k, p0=0.6):
+    """s_m (eq. 5.3: the mean occupancy of the k cloud points nearest the pad centre) before
+    and after the probe's readings, on a constructed map: the box's +y face layer of cells
+    (y in [25, 30) mm, 6 cm x 10 cm) at p0, a stand-in for the priors' uncertain cells. The
+    pad centre is the detection point."""
+    _, _, r = probe
+    m = OccupancyMap(params)
+    for x in np.arange(-0.0275, 0.03, 0.005):
+        for z in np.arange(0.7525, 0.85, 0.005):
+            m.add_log_odds((x, 0.0275, z), _logodds(p0))
+    hit = r.origins[-1] + r.axes[-1] * r.distances[-1]
+
+    def s_m():
+        c = m.probabilistic_cloud()
+        near = np.argsort(np.linalg.norm(c.centers - hit, axis=1), kind="stable")[:k]
+        return float(c.probability[near].mean())
+
+    before = s_m()
+    insert_probe(m, r)
+    return before, s_m()
+
+
+def test_the_deployed_spread_moves_s_m_more_than_the_single_cell_model(probe):
+    """What one detection does to s_m with k = 40 and 10 (docs/mapping.md, pretouch spread):
+    the text's single-cell model moves it by about (p_hit' - p0) / k; the deployed spread
+    raises the cells around the detection as well."""
+    thesis = MapParams()
+    deployed = MapParams.preset("deployed")
+    single = MapParams.preset("deployed")
+    single.pretouch_spread = "none"
+    gains = {}
+    for name, params in (("thesis", thesis), ("deployed, no spread", single), ("deployed", deployed)):
+        for k in (40, 10):
+            before, after = _s_m_after_one_probe(probe, params, k)
+            gains[name, k] = after - before
+            print(f"{name:22s} k={k:2d}: s_m {before:.3f} -> {after:.3f} ({after - before:+.3f})")
+    # Single cell: the detection's cell goes from 0.6 to at most the clamp, one of k.
+    for k in (40, 10):
+        assert gains["thesis", k] < (0.971 - 0.6) / k + 1e-9
+        assert gains["deployed, no spread", k] < (0.97 - 0.6) / k + 1e-9
+        assert gains["deployed", k] > 3 * gains["deployed, no spread", k]
+    assert gains["deployed", 10] > gains["deployed", 40]
+
+
+def test_pretouch_spread_is_a_validated_named_field():
+    assert MapParams().pretouch_spread == "none"
+    d = MapParams.preset("deployed")
+    assert (d.pretouch_spread, d.pretouch_spread_length) == ("deployed_rays", 0.015)
+    assert (d.pretouch_spread_lambda_hit, d.pretouch_spread_lambda_miss) == (20.0, 40.0)
+    with pytest.raises(ValueError, match="^pretouch_spread must be"):
+        MapParams(pretouch_spread="cone")
+    with pytest.raises(ValueError, match="^pretouch_spread_length must be"):
+        MapParams(pretouch_spread_length=0.0)

@@ -27,6 +27,7 @@ MapParams MapParams::preset(const std::string& name) {
     p.pretouch_hit = 0.9;
     p.pretouch_miss = 0.4;
     p.pretouch_miss_every = 11;
+    p.pretouch_spread = PretouchSpread::kDeployedRays;
     p.lambda_occ = 2.0;
     p.lambda_trans = 4.0;
     p.prior_formula = PriorFormula::kAddLogOdds;
@@ -48,6 +49,11 @@ void MapParams::validate() const {
   require_open("pretouch_miss", pretouch_miss, 0.0, 0.5);
   require_positive("pretouch_range", pretouch_range);
   if (pretouch_miss_every < 1) fail_argument("pretouch_miss_every", ">= 1", pretouch_miss_every);
+  if (pretouch_spread != PretouchSpread::kNone && pretouch_spread != PretouchSpread::kDeployedRays)
+    fail_argument("pretouch_spread", "'none' or 'deployed_rays'", static_cast<int>(pretouch_spread));
+  require_positive("pretouch_spread_length", pretouch_spread_length);
+  require_positive("pretouch_spread_lambda_hit", pretouch_spread_lambda_hit);
+  require_positive("pretouch_spread_lambda_miss", pretouch_spread_lambda_miss);
   require_positive("lambda_occ", lambda_occ);
   require_positive("lambda_trans", lambda_trans);
   require_positive("occlusion_max_length", occlusion_max_length);

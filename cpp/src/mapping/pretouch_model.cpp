@@ -1,10 +1,11 @@
 // The pretouch inverse sensor model of thesis 5.4.3: cells within the seashell sensor's
-// range along the pipe axis.
+// range along the pipe axis; optionally the deployed code's spreading of the end cell.
 #include <octomap/OcTree.h>
 
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "guard.hpp"
 #include "pretouch/common/check.hpp"
@@ -15,6 +16,38 @@ namespace pretouch::mapping {
 namespace {
 
 std::string in_row(const std::string& value, std::size_t i) { return value + " in row " + std::to_string(i); }
+
+// The deployed code's 50 spreading directions: alpha about z, beta the polar angle from +z,
+// both in 0.6 rad steps (alpha 0..5.4, beta 0..2.4). Kept as written there, so the ten
+// beta = 0 rays coincide (the +z column gets ten times the spread) and no ray points within
+// 0.74 rad of -z.
+std::vector<octomap::point3d> spread_directions() {
+  std::vector<octomap::point3d> dirs;
+  for (int ia = 0; ia < 10; ++ia)
+    for (int ib = 0; ib < 5; ++ib) {
+      const double a = 0.6 * ia, b = 0.6 * ib;
+      dirs.emplace_back(float(std::cos(a) * std::sin(b)), float(std::sin(a) * std::sin(b)), float(std::cos(b)));
+    }
+  return dirs;
+}
+
+// Adds the deployed spread of one reading around `centre`: the n-th cell after the centre's
+// along each ray gets ln(p / (1 - p)), p = p0 exp(-lambda n res); rays accumulate, each
+// update clamped by OctoMap as usual.
+void spread(octomap::OcTree& tree, const octomap::point3d& centre, double p0, double lambda, double length) {
+  static const std::vector<octomap::point3d> dirs = spread_directions();
+  const double res = tree.getResolution();
+  const octomap::OcTreeKey first = tree.coordToKey(centre);
+  for (const octomap::point3d& dir : dirs) {
+    int steps = 0;
+    detail::for_each_ray_key(tree, centre, centre + dir * float(length), [&](const octomap::OcTreeKey& k) {
+      if (k == first) return true;
+      const double p = p0 * std::exp(-lambda * ++steps * res);
+      tree.updateNode(k, float(std::log(p / (1.0 - p))));
+      return true;
+    });
+  }
+}
 
 }  // namespace
 
@@ -28,7 +61,8 @@ ProbeStats OccupancyMap::insert_pretouch(const std::vector<Point3>& origins, con
   if (distances.size() != n)
     fail_argument("distances", ("as many values as origins (" + std::to_string(n) + ")").c_str(), distances.size());
   const double range = params_.pretouch_range;
-  const double limit = 32768.0 * tree_->getResolution() - range;
+  const bool spreading = params_.pretouch_spread == PretouchSpread::kDeployedRays;
+  const double limit = 32768.0 * tree_->getResolution() - range - (spreading ? params_.pretouch_spread_length : 0.0);
   // Validate everything before the first update: a bad reading leaves the map unchanged.
   for (std::size_t i = 0; i < n; ++i) {
     const Point3& o = origins[i];
@@ -67,6 +101,11 @@ ProbeStats OccupancyMap::insert_pretouch(const std::vector<Point3>& origins, con
     });
     tree_->updateNode(end_key, detected[i] ? hit : miss);
     ++(detected[i] ? stats.hit_updates : stats.miss_updates);
+    // The spread's cell updates are not counted in stats: those count the text model's.
+    if (spreading)
+      spread(*tree_, end, detected[i] ? params_.pretouch_hit : params_.pretouch_miss,
+             detected[i] ? params_.pretouch_spread_lambda_hit : params_.pretouch_spread_lambda_miss,
+             params_.pretouch_spread_length);
   }
   return stats;
 }

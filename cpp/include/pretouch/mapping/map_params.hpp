@@ -30,6 +30,18 @@ enum class InsertMethod {
   kOctomap,
 };
 
+/// How a pretouch reading's end cell is spread to its neighbours.
+enum class PretouchSpread {
+  /// Thesis text (5.4.3): only the cells on the pipe axis within the sensing range.
+  kNone,
+  /// Deployed code: after the end cell's update, 50 rays of pretouch_spread_length leave the
+  /// reading's end point (alpha = 0, 0.6, ..., 5.4 rad about z; polar angle beta = 0, 0.6,
+  /// ..., 2.4 rad from +z); the n-th cell after the end cell along a ray gets
+  /// ln(p / (1 - p)) with p = p_hit exp(-lambda_hit n res) (or p_miss, lambda_miss), rays
+  /// accumulating (docs/reference.md section 3).
+  kDeployedRays,
+};
+
 struct MapParams {
   double resolution = 0.005;           ///< leaf edge [m] (thesis 5.5: 5 mm)
   double kinect_hit = 0.7;             ///< p(occupied | beam ends in cell), in (0.5, 1)
@@ -38,6 +50,10 @@ struct MapParams {
   double pretouch_miss = 0.48;         ///< cells the probe sees empty, in (0, 0.5)
   double pretouch_range = 0.004;       ///< sensing range along the pipe axis [m] (4 mm)
   int pretouch_miss_every = 1;         ///< miss update on every n-th non-detecting reading, >= 1
+  PretouchSpread pretouch_spread = PretouchSpread::kNone;  ///< thesis: no spreading; deployed: rays
+  double pretouch_spread_length = 0.015;       ///< length of each spreading ray [m] (deployed 15 mm), > 0
+  double pretouch_spread_lambda_hit = 20.0;    ///< decay of a detection's spread [1/m] (deployed 20), > 0
+  double pretouch_spread_lambda_miss = 40.0;   ///< decay of a miss's spread [1/m] (deployed 40), > 0
   double lambda_occ = 4.0;             ///< occlusion prior decay, eq. (5.1) [1/m], > 0
   double lambda_trans = 4.0;           ///< transparency prior decay, eq. (5.2) [1/m], > 0
   double occlusion_max_length = 1.0;   ///< occlusion ray cap behind a point when it never meets the table [m]
