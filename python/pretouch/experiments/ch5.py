@@ -19,6 +19,7 @@ from collections import Counter
 import numpy as np
 
 from ..framework import CONDITIONS, FrameworkParams, SimulatedRobot, derive_seed, run_framework
+from ..mapping import MapParams
 from ..world import Scene
 from ..world.scene import ObjectEntry
 from .runner import run_trials, wilson_interval
@@ -51,12 +52,16 @@ def trial_scene(kind: str, seed: int) -> Scene:
 
 def table51_trial(config: dict, seed: int) -> dict:
     """One trial: ``config`` {"object": library kind, "condition": one of CONDITIONS,
-    "preset": "thesis" | "deployed"}; the result row (scalars)."""
+    "preset": "thesis" | "deployed", optionally "pretouch_spread": "none" | "deployed_rays"
+    (the map's pretouch model, overriding the preset's)}; the result row (scalars)."""
     kind, condition = config["object"], config["condition"]
     preset = config.get("preset", "thesis")
     scene = trial_scene(kind, seed)
     robot = SimulatedRobot(scene, target=0, seed=seed, sensor=preset)
-    trace = run_framework(robot, FrameworkParams.preset(preset, condition))
+    params = FrameworkParams.preset(preset, condition)
+    if config.get("pretouch_spread") is not None:
+        params.map.pretouch_spread = config["pretouch_spread"]
+    trace = run_framework(robot, params)
     e = scene.objects[0]
     return {"x": round(e.x, 5), "y": round(e.y, 5), "yaw_deg": round(e.yaw_deg, 3),
             "termination": trace.termination, "outcome": trace.outcome, "success": trace.success,
@@ -64,17 +69,21 @@ def table51_trial(config: dict, seed: int) -> dict:
 
 
 def table51_tasks(trials: int, objects=("coffee_press", "juice_bottle"), conditions=CONDITIONS,
-                  preset: str = "thesis", seed: int = 0) -> list[tuple[dict, int]]:
-    """Every (config, seed): the same ``trials`` seeds (scenes) for every condition."""
-    return [({"object": o, "condition": c, "preset": preset}, seed * 100000 + i)
+                  preset: str = "thesis", seed: int = 0, pretouch_spread: str | None = None) -> list[tuple[dict, int]]:
+    """Every (config, seed): the same ``trials`` seeds (scenes) for every condition.
+    ``pretouch_spread`` (None: the preset's) goes into the config only when given, so the
+    preset's tasks keep their ids."""
+    extra = {} if pretouch_spread is None else {"pretouch_spread": pretouch_spread}
+    return [({"object": o, "condition": c, "preset": preset, **extra}, seed * 100000 + i)
             for o in objects for c in conditions for i in range(trials)]
 
 
 def run_table51(output, trials: int = 10, scheduler: str | None = None, workers: int | None = None,
-                serial: bool = False, preset: str = "thesis", seed: int = 0, progress=None) -> list[dict]:
+                serial: bool = False, preset: str = "thesis", seed: int = 0, progress=None,
+                pretouch_spread: str | None = None) -> list[dict]:
     """Runs Table 5.1's trials into the CSV ``output`` (resumable); returns its rows."""
-    return run_trials(table51_trial, table51_tasks(trials, preset=preset, seed=seed), output, scheduler=scheduler,
-                      workers=workers, serial=serial, progress=progress)
+    return run_trials(table51_trial, table51_tasks(trials, preset=preset, seed=seed, pretouch_spread=pretouch_spread),
+                      output, scheduler=scheduler, workers=workers, serial=serial, progress=progress)
 
 
 def summarize(rows: list[dict]) -> list[dict]:
@@ -114,9 +123,10 @@ def report(summary: list[dict]) -> str:
 
 
 def write_table51(output, trials: int = 10, scheduler: str | None = None, workers: int | None = None,
-                  preset: str = "thesis", seed: int = 0) -> str:
+                  preset: str = "thesis", seed: int = 0, pretouch_spread: str | None = None) -> str:
     """Runs Table 5.1 into the folder ``output`` (``table51_<preset>.csv``, resumable, then
-    its ``.json`` summary and ``.md`` report); returns the report."""
+    its ``.json`` summary and ``.md`` report; ``table51_<preset>_spread-<value>.*`` when
+    ``pretouch_spread`` overrides the preset's pretouch model); returns the report."""
     import json
     from pathlib import Path
 
@@ -124,13 +134,17 @@ def write_table51(output, trials: int = 10, scheduler: str | None = None, worker
 
     if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
         raise ValueError(f"trials must be an integer >= 1, got {trials!r}")
+    if pretouch_spread is not None:
+        MapParams(pretouch_spread=pretouch_spread)  # ValueError naming pretouch_spread, before any trial
     out = Path(output)
     out.mkdir(parents=True, exist_ok=True)
-    rows = run_table51(out / f"table51_{preset}.csv", trials, scheduler, workers, preset=preset, seed=seed)
+    stem = f"table51_{preset}" + ("" if pretouch_spread is None else f"_spread-{pretouch_spread}")
+    rows = run_table51(out / f"{stem}.csv", trials, scheduler, workers, preset=preset, seed=seed,
+                       pretouch_spread=pretouch_spread)
     summary = summarize(rows)
-    atomic_write_text(out / f"table51_{preset}.json", json.dumps(summary, indent=2) + "\n")
+    atomic_write_text(out / f"{stem}.json", json.dumps(summary, indent=2) + "\n")
     text = report(summary)
-    atomic_write_text(out / f"table51_{preset}.md", text)
+    atomic_write_text(out / f"{stem}.md", text)
     return text
 
 
@@ -144,12 +158,15 @@ def main(argv=None) -> int:
     ap.add_argument("--scheduler", default=None, help="address of a running Dask scheduler (default: local cluster)")
     ap.add_argument("--workers", type=int, default=None, help="local worker processes (default: all cores)")
     ap.add_argument("--preset", choices=("thesis", "deployed"), default="thesis")
+    ap.add_argument("--pretouch-spread", choices=("none", "deployed_rays"), default=None,
+                    help="the map's pretouch model, overriding the preset's (thesis: none; deployed: deployed_rays)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--output", default="out/ch5")
     args = ap.parse_args(argv)
     if args.trials < 1:
         ap.error(f"--trials must be >= 1, got {args.trials}")
-    print(write_table51(args.output, args.trials, args.scheduler, args.workers, args.preset, args.seed))
+    print(write_table51(args.output, args.trials, args.scheduler, args.workers, args.preset, args.seed,
+                        args.pretouch_spread))
     return 0
 
 
