@@ -18,7 +18,7 @@ def _reproduce(args) -> int:
         from .ch5 import write_table51
 
         print(write_table51(args.output or "out/ch5", args.trials, args.scheduler, args.workers,
-                            args.preset, args.seed))
+                            args.preset, args.seed, pretouch_spread=args.pretouch_spread))
         return 0
     from .calibration import fit_sensor_model, load_readings_csv
 
@@ -55,6 +55,9 @@ def add_reproduce_parser(subparsers) -> argparse.ArgumentParser:
                    help="address of a running Dask scheduler (ch5; default: a local cluster)")
     p.add_argument("--preset", choices=("thesis", "deployed"), default="thesis",
                    help="the framework's parameters (ch5): the thesis text or the deployed code's")
+    p.add_argument("--pretouch-spread", choices=("none", "deployed_rays"), default=None,
+                   help="override the preset's pretouch inverse model (ch5): one cell per detection "
+                        "(the text) or the deployed code's 50 spreading rays")
     p.add_argument("--csv", help="readings CSV with distance and frequency columns (calibrate)")
     p.add_argument("--distance-unit", choices=["m", "mm"], default="m")
     p.add_argument("--kind", choices=["linear", "monotone"], default="linear")
