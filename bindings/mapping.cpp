@@ -75,7 +75,7 @@ void pybind_mapping(py::module_& m) {
                        double lambda_trans, double occlusion_max_length, double transparency_max_length,
                        const std::string& prior_formula, double clamping_min, double clamping_max,
                        double occupancy_threshold, bool threshold_inclusive, const std::string& insert_method,
-                       int early_stop, double max_range) {
+                       int early_stop, double max_range, int threads) {
              MapParams p;
              p.resolution = resolution;
              p.kinect_hit = kinect_hit;
@@ -96,6 +96,7 @@ void pybind_mapping(py::module_& m) {
              p.insert_method = method_of(insert_method);
              p.early_stop = early_stop;
              p.max_range = max_range;
+             p.threads = threads;
              p.validate();
              return p;
            }),
@@ -109,7 +110,7 @@ void pybind_mapping(py::module_& m) {
            py::arg("clamping_max") = d.clamping_max, py::arg("occupancy_threshold") = d.occupancy_threshold,
            py::arg("threshold_inclusive") = d.threshold_inclusive,
            py::arg("insert_method") = method_name(d.insert_method),
-           py::arg("early_stop") = d.early_stop, py::arg("max_range") = d.max_range)
+           py::arg("early_stop") = d.early_stop, py::arg("max_range") = d.max_range, py::arg("threads") = d.threads)
       .def_static("preset", &MapParams::preset, py::arg("name"), "'thesis' (the defaults) or 'deployed'.")
       .def_static("preset_names", &MapParams::preset_names)
       .def("validate", &MapParams::validate)
@@ -136,6 +137,7 @@ void pybind_mapping(py::module_& m) {
           [](MapParams& p, const std::string& s) { p.insert_method = method_of(s); })
       .def_readwrite("early_stop", &MapParams::early_stop)
       .def_readwrite("max_range", &MapParams::max_range)
+      .def_readwrite("threads", &MapParams::threads)
       .def("__repr__", [](const MapParams& p) {
         std::ostringstream s;
         s << "MapParams(resolution=" << p.resolution << ", kinect_hit=" << p.kinect_hit
@@ -143,7 +145,7 @@ void pybind_mapping(py::module_& m) {
           << ", pretouch_miss=" << p.pretouch_miss << ", lambda_occ=" << p.lambda_occ
           << ", lambda_trans=" << p.lambda_trans << ", prior_formula='" << formula_name(p.prior_formula)
           << "', clamping=(" << p.clamping_min << ", " << p.clamping_max << "), insert_method='"
-          << method_name(p.insert_method) << "')";
+          << method_name(p.insert_method) << "', threads=" << p.threads << ")";
         return s.str();
       });
 

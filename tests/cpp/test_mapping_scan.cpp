@@ -63,9 +63,10 @@ std::vector<Point3> tabletop_frame(const Point3& eye, const Point3& target, int 
 }
 
 // exact: every ray in full (early_stop 0).
-MapParams with(InsertMethod m, bool exact) {
+MapParams with(InsertMethod m, bool exact, int threads = MapParams().threads) {
   MapParams p;
   p.insert_method = m;
+  p.threads = threads;
   if (exact) p.early_stop = 0;
   return p;
 }
@@ -106,6 +107,42 @@ TEST(MappingScan, EarlyStoppingFastPathAgreesWithOctomapOnAFullFrame) {
   // Occupied cells are the end cells in both: exactly the same set.
   EXPECT_EQ(c.counts[2][2], s.occupied_cells);
   EXPECT_EQ(c.counts[2][1] + c.counts[1][2] + c.counts[0][2] + c.counts[2][0], 0u);
+}
+
+TEST(MappingScan, ThreadedExactFastPathReproducesOctomapCellForCell) {
+  // Full frame (> 4096 rays per share): the marking really runs on 1, 2 and 3 threads.
+  const std::vector<Point3> frame = tabletop_frame(kEye, kTarget, 1);
+  OccupancyMap reference(with(InsertMethod::kOctomap, true));
+  insert(reference, frame, kEye, 1);
+  for (int threads : {1, 2, 3}) {
+    OccupancyMap fast(with(InsertMethod::kFast, true, threads));
+    const ScanStats s = insert(fast, frame, kEye, 1);
+    EXPECT_EQ(s.method, InsertMethod::kFast);
+    const MapComparison c = OccupancyMap::compare(reference, fast);
+    EXPECT_EQ(c.same_state(), c.known_cells()) << threads << " threads";
+    EXPECT_EQ(fast.leaf_count(), reference.leaf_count()) << threads << " threads";
+    for (const Point3& q : {Point3{0.0, 0.0, 0.952}, Point3{-0.3, 0.0, 1.2}, Point3{0.2, 0.1, 0.752}})
+      EXPECT_FLOAT_EQ(float(fast.probability(q)), float(reference.probability(q))) << threads << " threads";
+  }
+}
+
+TEST(MappingScan, TwoThreadsWithEarlyStoppingAgreeWithOneThreadAndWithOctomap) {
+  // The early stop reads bits the other thread may be writing: the result may vary from run
+  // to run, within the bound. Ten runs, each against OctoMap and against one thread.
+  const std::vector<Point3> frame = tabletop_frame(kEye, kTarget, 1);
+  OccupancyMap reference(with(InsertMethod::kOctomap, true)), one(with(InsertMethod::kFast, false, 1));
+  insert(reference, frame, kEye, 1);
+  const ScanStats s1 = insert(one, frame, kEye, 1);
+  for (int run = 0; run < 10; ++run) {
+    OccupancyMap two(with(InsertMethod::kFast, false, 2));
+    const ScanStats s2 = insert(two, frame, kEye, 1);
+    EXPECT_EQ(s2.rays, s1.rays);
+    EXPECT_EQ(s2.occupied_cells, s1.occupied_cells);  // end cells: marked before the threads start
+    EXPECT_GE(OccupancyMap::compare(one, two).agreement(), 0.999) << "run " << run;
+    const MapComparison c = OccupancyMap::compare(reference, two);
+    EXPECT_GE(c.agreement(), 0.995) << "run " << run;
+    EXPECT_EQ(c.counts[2][1] + c.counts[1][2] + c.counts[0][2] + c.counts[2][0], 0u);
+  }
 }
 
 TEST(MappingScan, SecondFrameIntoAnExistingTreeMatchesOctomap) {
@@ -165,8 +202,10 @@ TEST(MappingScan, PointsOutsideTheKeyRangeAreAnInputErrorNamingIt) {
 }
 
 TEST(MappingScan, ConcurrentWritersGetConcurrentUseErrorAndTheMapStaysWhole) {
+  // One marking thread: with two, early stopping may differ by a few cells from run to run,
+  // and this compares maps for equality.
   const std::vector<Point3> frame = tabletop_frame(kEye, kTarget, 2);
-  OccupancyMap map(with(InsertMethod::kFast, false));
+  OccupancyMap map(with(InsertMethod::kFast, false, 1));
   std::atomic<int> ok{0}, refused{0};
   std::vector<std::thread> threads;
   for (int t = 0; t < 4; ++t)
@@ -184,7 +223,7 @@ TEST(MappingScan, ConcurrentWritersGetConcurrentUseErrorAndTheMapStaysWhole) {
   EXPECT_EQ(ok + refused, 12);
   EXPECT_GE(ok, 1);
   // The map equals `ok` sequential insertions of the frame.
-  OccupancyMap sequential(with(InsertMethod::kFast, false));
+  OccupancyMap sequential(with(InsertMethod::kFast, false, 1));
   for (int i = 0; i < ok; ++i) insert(sequential, frame, kEye, 2);
   EXPECT_EQ(OccupancyMap::compare(map, sequential).agreement(), 1.0);
   EXPECT_FLOAT_EQ(float(map.probability({-0.3, 0.0, 1.2})), float(sequential.probability({-0.3, 0.0, 1.2})));

@@ -39,6 +39,7 @@ def test_defaults_are_the_thesis_text_and_deployed_is_a_preset():
                                           ("pretouch_hit", 1.0), ("pretouch_miss", 0.0), ("lambda_occ", -1.0),
                                           ("lambda_trans", float("nan")), ("clamping_min", 0.6),
                                           ("pretouch_miss_every", 0), ("early_stop", -1),
+                                          ("threads", 0), ("threads", 65),
                                           ("prior_formula", "max"), ("insert_method", "gpu")])
 def test_each_field_is_validated_by_name(field, value):
     with pytest.raises(ValueError, match=f"^{field} must be"):
@@ -68,6 +69,23 @@ def test_fast_path_agrees_with_octomap_on_a_simulated_kinect_frame(press_frame):
     exact = OccupancyMap(MapParams(early_stop=0))
     exact.insert_scan(points, eye)
     assert OccupancyMap.compare(reference, exact).agreement == 1.0
+
+
+def test_threads_default_to_two_and_one_or_two_give_the_same_exact_map(press_frame):
+    points, eye = press_frame
+    assert MapParams().threads == 2
+    maps = []
+    for threads in (1, 2):
+        m = OccupancyMap(MapParams(early_stop=0, threads=threads))
+        m.insert_scan(points, eye)
+        maps.append(m)
+    c = OccupancyMap.compare(*maps)
+    assert c.agreement == 1.0 and c.known_cells > 1_000_000
+    one = OccupancyMap(MapParams(threads=1))
+    one.insert_scan(points, eye)
+    two = OccupancyMap(MapParams(threads=2))
+    two.insert_scan(points, eye)
+    assert OccupancyMap.compare(one, two).agreement >= 0.999
 
 
 def test_nan_rows_only_in_organized_clouds():

@@ -57,6 +57,7 @@ void MapParams::validate() const {
   if (!(occupancy_threshold >= 0.0 && occupancy_threshold < 1.0))
     fail_argument("occupancy_threshold", "in [0, 1)", occupancy_threshold);
   if (early_stop < 0) fail_argument("early_stop", ">= 0 (0: every ray in full)", early_stop);
+  if (threads < 1 || threads > 64) fail_argument("threads", "in [1, 64]", threads);
   if (std::isnan(max_range)) fail_argument("max_range", "a number (< 0 for unlimited)", max_range);
   if (prior_formula != PriorFormula::kSet && prior_formula != PriorFormula::kAddLogOdds)
     fail_argument("prior_formula", "'set' or 'add_log_odds'", static_cast<int>(prior_formula));

@@ -190,7 +190,8 @@ ScanStats OccupancyMap::insert_scan(const double* xyz, std::size_t n, const Poin
     detail::Organized image;
     if (width > 0 && params_.early_stop > 0) image.outline = outline_pixels(xyz, n, width, origin, 4.0 * resolution());
     const detail::FastScanCounts c =
-        detail::fast_insert(*tree_, pts.data(), stats.points, o, params_.max_range, params_.early_stop, image);
+        detail::fast_insert(*tree_, pts.data(), stats.points, o, params_.max_range, params_.early_stop, image,
+                            params_.threads);
     if (c.done) {
       done = true;
       stats.method = InsertMethod::kFast;

@@ -4,6 +4,8 @@
 #include <array>
 #include <cstdlib>
 #include <cstring>
+#include <system_error>
+#include <thread>
 
 namespace pretouch::mapping::detail {
 namespace {
@@ -230,16 +232,33 @@ class KeyBox {
   std::uint64_t scatter_[16][16] = {};
 };
 
+// Sets bit m of *w; returns the word as it was. Shared: several threads mark the same
+// bitmap, so a relaxed atomic OR (only the bits matter, not their order against other
+// memory; the joins publish them). It reads first because near the camera most bits are
+// already set, and a plain load keeps the cache line shared where a locked OR would take it.
+template <bool kShared>
+inline std::uint64_t mark(std::uint64_t* w, std::uint64_t m) {
+  if constexpr (kShared) {
+    const std::uint64_t old = __atomic_load_n(w, __ATOMIC_RELAXED);
+    return (old & m) ? old : __atomic_fetch_or(w, m, __ATOMIC_RELAXED);
+  } else {
+    const std::uint64_t old = *w;
+    *w = old | m;
+    return old;
+  }
+}
+
 // OctoMap's computeRayKeys (see for_each_ray_key) with the keys as a linear bit index and
 // a branch-free axis choice: the choice is data-dependent and mispredicted about a third of
 // the time, which made the branchy loop ~10 ns per cell.
+template <bool kShared>
 void march(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d& origin,
            const octomap::OcTreeKey& key_origin, const octomap::point3d& end) {
   const octomap::OcTreeKey key_end = tree.coordToKey(end);
   if (key_origin == key_end) return;
   std::uint64_t* bits = box.linear_bits();
   std::int64_t idx = box.linear(key_origin);
-  bits[idx >> 6] |= std::uint64_t(1) << (idx & 63);
+  mark<kShared>(&bits[idx >> 6], std::uint64_t(1) << (idx & 63));
   octomap::point3d direction = end - origin;
   const float length = static_cast<float>(direction.norm());
   direction /= length;
@@ -277,7 +296,7 @@ void march(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d& ori
     idx += (sx ? inc[0] : 0) + (sy ? inc[1] : 0) + (sz ? inc[2] : 0);
     if (std::min(std::min(tx, ty), tz) > len) break;
     if (static_cast<std::uint64_t>(idx) >= limit) break;  // memory safety; the box's margin keeps rays inside
-    bits[idx >> 6] |= std::uint64_t(1) << (idx & 63);
+    mark<kShared>(&bits[idx >> 6], std::uint64_t(1) << (idx & 63));
   }
 }
 
@@ -285,6 +304,7 @@ void march(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d& ori
 // origin's or until `stop` cells in a row were already marked: near the camera the rays of
 // one frame are far denser than the cells, so the rest of the way was marked by the rays
 // cast before (the outline rays, cast in full, cover the frustum's edges).
+template <bool kShared>
 void march_back(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d& origin,
                 const octomap::OcTreeKey& key_origin, const octomap::point3d& end, int stop) {
   const octomap::OcTreeKey key_end = tree.coordToKey(end);
@@ -334,10 +354,11 @@ void march_back(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d
     if (unsigned(x) >= size_x || unsigned(y) >= size_y || unsigned(z) >= size_z) return;
     std::uint64_t& word = bits[(std::size_t(z >> 2) * nby + std::size_t(y >> 2)) * nbx + std::size_t(x >> 2)];
     const std::uint64_t m = std::uint64_t(1) << table[(x & 3) | ((y & 3) << 2) | ((z & 3) << 4)];
-    if (word & m) {
+    // Shared: the bit may be set by another thread between the test and the OR; the OR's
+    // old value decides, so each cell counts as "already marked" for at most one of them.
+    if (mark<kShared>(&word, m) & m) {
       if (++run >= stop) return;
     } else {
-      word |= m;
       run = 0;
     }
   }
@@ -384,6 +405,28 @@ class Writer {
   const float hit_, miss_;
 };
 
+// Calls work(begin, end) on `shares` contiguous shares of [0, count), share 0 on the calling
+// thread. Contiguous shares of an image-ordered ray list are bands of the image: the threads
+// mark mostly different words, and a ray's early stop sees the rows before it in its band as
+// it does on one thread. A thread that cannot be started runs its share here instead.
+template <typename Work>
+void run_shares(std::size_t count, int shares, Work& work) {
+  const std::size_t n = std::size_t(std::max(1, shares));
+  auto bound = [&](std::size_t i) { return count * i / n; };
+  std::vector<std::thread> pool;
+  pool.reserve(n - 1);
+  for (std::size_t t = 1; t < n; ++t) {
+    const std::size_t b = bound(t), e = bound(t + 1);
+    try {
+      pool.emplace_back([&work, b, e] { work(b, e); });
+    } catch (const std::system_error&) {
+      work(b, e);
+    }
+  }
+  work(0, bound(1));
+  for (std::thread& th : pool) th.join();
+}
+
 }  // namespace
 
 octomap::OcTreeNode* ensure_root(octomap::OcTree& tree, bool* created) {
@@ -400,7 +443,7 @@ octomap::OcTreeNode* ensure_root(octomap::OcTree& tree, bool* created) {
 
 FastScanCounts fast_insert(octomap::OcTree& tree, const float* xyz, std::size_t n,
                            const octomap::point3d& origin, double max_range, int early_stop,
-                           const Organized& image) {
+                           const Organized& image, int threads) {
   const std::vector<std::uint8_t>& outline = image.outline;
   FastScanCounts out;
   // Endpoints (cut at max_range as computeUpdate does) and their key bounds.
@@ -437,18 +480,30 @@ FastScanCounts fast_insert(octomap::OcTree& tree, const float* xyz, std::size_t 
     if (hit[i]) first[i] = box.set_occupied(tree.coordToKey(ends[i])) ? 1 : 0;
   // Outline rays (and every ray without early stopping) in full first, then the others.
   const bool all_full = early_stop <= 0 || outline.size() != n;
-  for (std::size_t i = 0; i < n; ++i)
-    if (all_full || outline[i]) {
-      ++out.rays;
-      march(box, tree, origin, ko, ends[i]);
-    }
-  box.gather_linear();
-  if (!all_full)
-    for (std::size_t i = 0; i < n; ++i)
-      if (!outline[i]) {
-        ++out.rays;
-        march_back(box, tree, origin, ko, ends[i], first[i] ? early_stop : std::max(1, early_stop / 6));
+  std::vector<std::size_t> full, back;
+  for (std::size_t i = 0; i < n; ++i) (all_full || outline[i] ? full : back).push_back(i);
+  out.rays = full.size() + back.size();
+  // Below a few thousand rays a thread costs more than it saves.
+  const int shares = static_cast<int>(std::min<std::size_t>(std::size_t(std::max(1, threads)), n / 4096 + 1));
+  if (shares <= 1) {
+    for (const std::size_t i : full) march<false>(box, tree, origin, ko, ends[i]);
+    box.gather_linear();
+    for (const std::size_t i : back)
+      march_back<false>(box, tree, origin, ko, ends[i], first[i] ? early_stop : std::max(1, early_stop / 6));
+  } else {
+    auto full_share = [&](std::size_t b, std::size_t e) {
+      for (std::size_t j = b; j < e; ++j) march<true>(box, tree, origin, ko, ends[full[j]]);
+    };
+    run_shares(full.size(), shares, full_share);
+    box.gather_linear();
+    auto back_share = [&](std::size_t b, std::size_t e) {
+      for (std::size_t j = b; j < e; ++j) {
+        const std::size_t i = back[j];
+        march_back<true>(box, tree, origin, ko, ends[i], first[i] ? early_stop : std::max(1, early_stop / 6));
       }
+    };
+    run_shares(back.size(), shares, back_share);
+  }
   box.finish(out.free_cells, out.occupied_cells);
   if (out.free_cells + out.occupied_cells > 0) {
     const int root_base[3] = {0, 0, 0};

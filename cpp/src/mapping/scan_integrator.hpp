@@ -51,10 +51,14 @@ struct FastScanCounts {
 /// Points farther than max_range (>= 0) are cut there and give no hit. With early_stop > 0
 /// and an organized `image`, outline rays are cast in full and the other rays walk from
 /// their end until early_stop cells in a row were already free; otherwise every ray in
-/// full (OctoMap's keys exactly).
+/// full (OctoMap's keys exactly). `threads` (>= 1) share the ray marching, each on its own
+/// contiguous share of the rays, marking the shared bitmaps with relaxed atomic fetch_or;
+/// 1 marks them on the calling thread with plain stores. With early_stop = 0 the marked set
+/// is a union, so the result does not depend on `threads`; with early stopping it may
+/// differ slightly (see docs/decisions.md, probabilistic map).
 FastScanCounts fast_insert(octomap::OcTree& tree, const float* xyz, std::size_t n,
                            const octomap::point3d& origin, double max_range, int early_stop,
-                           const Organized& image);
+                           const Organized& image, int threads = 1);
 
 // ------------------------------------------------------------------ implementation
 

@@ -52,6 +52,9 @@ struct MapParams {
   /// consecutive cells already free (walking from its end toward the camera); 0 casts
   /// every ray in full, which reproduces insertPointCloud's cells exactly. >= 0.
   int early_stop = 24;
+  /// Fast path: threads that share the frame's ray marching (the tree write stays on the
+  /// calling thread); 1 runs it on the calling thread alone. In [1, 64].
+  int threads = 2;
   double max_range = -1.0;             ///< Kinect beams longer than this are cut, no hit [m]; < 0: unlimited
 
   /// "thesis" (the defaults) or "deployed" (docs/reference.md section 3); InputError otherwise.
