@@ -83,7 +83,7 @@ void pybind_mapping(py::module_& m) {
                        double occupancy_threshold, bool threshold_inclusive, const std::string& insert_method,
                        int early_stop, double max_range, const std::string& pretouch_spread,
                        double pretouch_spread_length, double pretouch_spread_lambda_hit,
-                       double pretouch_spread_lambda_miss) {
+                       double pretouch_spread_lambda_miss, int threads) {
              MapParams p;
              p.resolution = resolution;
              p.kinect_hit = kinect_hit;
@@ -108,6 +108,7 @@ void pybind_mapping(py::module_& m) {
              p.pretouch_spread_length = pretouch_spread_length;
              p.pretouch_spread_lambda_hit = pretouch_spread_lambda_hit;
              p.pretouch_spread_lambda_miss = pretouch_spread_lambda_miss;
+             p.threads = threads;
              p.validate();
              return p;
            }),
@@ -125,7 +126,7 @@ void pybind_mapping(py::module_& m) {
            py::arg("pretouch_spread") = spread_name(d.pretouch_spread),
            py::arg("pretouch_spread_length") = d.pretouch_spread_length,
            py::arg("pretouch_spread_lambda_hit") = d.pretouch_spread_lambda_hit,
-           py::arg("pretouch_spread_lambda_miss") = d.pretouch_spread_lambda_miss)
+           py::arg("pretouch_spread_lambda_miss") = d.pretouch_spread_lambda_miss, py::arg("threads") = d.threads)
       .def_static("preset", &MapParams::preset, py::arg("name"), "'thesis' (the defaults) or 'deployed'.")
       .def_static("preset_names", &MapParams::preset_names)
       .def("validate", &MapParams::validate)
@@ -158,6 +159,7 @@ void pybind_mapping(py::module_& m) {
           [](MapParams& p, const std::string& s) { p.insert_method = method_of(s); })
       .def_readwrite("early_stop", &MapParams::early_stop)
       .def_readwrite("max_range", &MapParams::max_range)
+      .def_readwrite("threads", &MapParams::threads)
       .def("__repr__", [](const MapParams& p) {
         std::ostringstream s;
         s << "MapParams(resolution=" << p.resolution << ", kinect_hit=" << p.kinect_hit
@@ -166,7 +168,7 @@ void pybind_mapping(py::module_& m) {
           << "', lambda_occ=" << p.lambda_occ
           << ", lambda_trans=" << p.lambda_trans << ", prior_formula='" << formula_name(p.prior_formula)
           << "', clamping=(" << p.clamping_min << ", " << p.clamping_max << "), insert_method='"
-          << method_name(p.insert_method) << "')";
+          << method_name(p.insert_method) << "', threads=" << p.threads << ")";
         return s.str();
       });
 

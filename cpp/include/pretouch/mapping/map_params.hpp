@@ -68,6 +68,11 @@ struct MapParams {
   /// consecutive cells already free (walking from its end toward the camera); 0 casts
   /// every ray in full, which reproduces insertPointCloud's cells exactly. >= 0.
   int early_stop = 24;
+  /// Fast path: threads that share the frame's ray marching (the tree write stays on the
+  /// calling thread); 1 runs it on the calling thread alone. In [1, 64]. Default 1: with
+  /// early stopping, more threads may leave a few cells free or unknown differently from
+  /// run to run (>= 99.9 % agree), and a map must be the same for the same inputs.
+  int threads = 1;
   double max_range = -1.0;             ///< Kinect beams longer than this are cut, no hit [m]; < 0: unlimited
 
   /// "thesis" (the defaults) or "deployed" (docs/reference.md section 3); InputError otherwise.
