@@ -178,7 +178,8 @@ def test_no_table_and_no_object_results_say_so():
         find_table_shadows(cube, seg)
     line = np.stack([np.linspace(0, 1, 2000), np.zeros(2000), np.ones(2000)], axis=1)
     seg = segment_tabletop(line, TabletopParams(min_plane_inliers=3))
-    assert seg.reason == "no table: 0 plane voxels have a defined normal (degenerate cloud)"
+    # Decided from the voxels' covariance, the same on PCL 1.13 and 1.15 (whose normals differ).
+    assert seg.reason.startswith("no table: the ") and seg.reason.endswith(" plane voxels are collinear (degenerate cloud)")
     seg = segment_tabletop(line[:5] + [[0, 0.1 * k, 0] for k in range(5)], TabletopParams(min_plane_inliers=3))
     assert seg.reason == "no table: 5 plane voxels, too few for normals from normal_k 10 neighbours"
     xs, ys = np.meshgrid(np.arange(-0.3, 0.3, 0.005), np.arange(-0.3, 0.3, 0.005))

@@ -221,6 +221,26 @@ TabletopResult segment_tabletop(const Cloud& cloud, const TabletopParams& params
                     std::to_string(params.normal_k) + " neighbours";
     return result;
   }
+  // Collinear (or coincident) voxels define no plane. Decided here, from the voxels'
+  // covariance, because PCL's NormalEstimation answers differently by version: 1.13 gives
+  // NaN normals on a line, 1.15 an arbitrary finite one, which RANSAC then fails on.
+  {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& p : coarse->points) mean += p.getVector3fMap().cast<double>();
+    mean /= static_cast<double>(coarse->size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const auto& p : coarse->points) {
+      const Eigen::Vector3d d = p.getVector3fMap().cast<double>() - mean;
+      cov += d * d.transpose();
+    }
+    const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov, Eigen::EigenvaluesOnly).eigenvalues();
+    // Ascending; float rounding of the voxel centres leaves ev(1)/ev(2) near 1e-14 on a line.
+    if (!(ev(2) > 0.0) || ev(1) <= 1e-9 * ev(2)) {
+      result.reason = "no table: the " + std::to_string(coarse->size()) +
+                      " plane voxels are collinear (degenerate cloud)";
+      return result;
+    }
+  }
   pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
   {
     pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
