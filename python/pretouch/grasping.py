@@ -25,13 +25,12 @@ True
 
 from __future__ import annotations
 
-import copyreg
 from typing import Any
 
 import numpy as np
 
 from ._core import grasping as _g
-from .errors import InputError
+from . import _params
 
 BoxParams = _g.BoxParams
 PlannerParams = _g.PlannerParams
@@ -54,43 +53,13 @@ FEATURE_NAMES = ("point_count", "palm_dist", "side_dist", "overhead", "fits_in_h
 DEPLOYED_STABILITY = {"k": 10, "threshold": 0.9}
 
 
-def _fields(params) -> dict[str, Any]:
-    """The bound fields of a parameter struct, by name."""
-    return {name: getattr(params, name) for name in dir(params)
-            if not name.startswith("_") and not callable(getattr(params, name))}
-
-
-def _restore(cls, fields: dict[str, Any]):
-    params = cls()
-    for name, value in fields.items():
-        setattr(params, name, value)
-    return params
-
-
-# Parameter structs pickle (and deep-copy) by their fields, so they can be sent to
-# worker processes (a Dask cluster, multiprocessing).
-for _cls in (BoxParams, PlannerParams, StabilityParams):
-    copyreg.pickle(_cls, lambda p, _c=_cls: (_restore, (_c, _fields(p))))
-
-
-def _build(cls, base, overrides: dict[str, Any], what: str):
-    params = cls() if base is None else base
-    if base is not None and overrides:
-        params = _restore(cls, _fields(base))  # a copy: the caller's struct is left as it was
-    for name, value in overrides.items():
-        if name.startswith("_") or not hasattr(params, name) or callable(getattr(params, name)):
-            raise InputError(f"{name} is not a {what} parameter")
-        try:
-            setattr(params, name, value)
-        except TypeError as e:
-            raise InputError(f"{name} has the wrong type: {e}") from None
-    params.validate()
-    return params
+# Parameter structs pickle by their fields (for Dask workers).
+_params.picklable(BoxParams, PlannerParams, StabilityParams)
 
 
 def box_params(**overrides: Any) -> BoxParams:
     """:class:`BoxParams` with ``overrides`` (check_fraction, empty_space_width [m], ...)."""
-    return _build(BoxParams, None, overrides, "box")
+    return _params.with_overrides(BoxParams, None, overrides, "box")
 
 
 def planner_params(base: PlannerParams | None = None, **overrides: Any) -> PlannerParams:
@@ -101,13 +70,13 @@ def planner_params(base: PlannerParams | None = None, **overrides: Any) -> Plann
     InputError
         For an unknown name or a value out of range (the message names it).
     """
-    return _build(PlannerParams, base, overrides, "planner")
+    return _params.with_overrides(PlannerParams, base, overrides, "planner")
 
 
 def stability_params(base: StabilityParams | None = None, **overrides: Any) -> StabilityParams:
     """:class:`StabilityParams` (thesis text: k = 40, s_t = 0.7) with ``overrides``;
     ``stability_params(**DEPLOYED_STABILITY)`` gives the deployed code's."""
-    return _build(StabilityParams, base, overrides, "stability")
+    return _params.with_overrides(StabilityParams, base, overrides, "stability")
 
 
 def weighted_xy_moments(points, weights=None) -> XYMoments:
@@ -141,7 +110,7 @@ def find_object_box(points, weights=None, params: BoxParams | None = None, **ove
         ``yaw`` [rad], ``table_height`` [m], the kept ``points`` (M, 3, object frame).
     """
     if params is None or overrides:
-        params = _build(BoxParams, params, overrides, "box")
+        params = _params.with_overrides(BoxParams, params, overrides, "box")
     return _g.find_object_box(points, weights, params)
 
 
@@ -171,7 +140,7 @@ def plan_grasps(points, weights=None, params: PlannerParams | None = None, **ove
         pose gives an empty ``grasps``.
     """
     if params is None or overrides:
-        params = _build(PlannerParams, params, overrides, "planner")
+        params = _params.with_overrides(PlannerParams, params, overrides, "planner")
     return _g.plan_grasps(points, weights, params)
 
 
@@ -192,7 +161,7 @@ def grasp_stability(points, probabilities, wrist, params: StabilityParams | None
         The grasp's wrist pose.
     """
     if params is None or overrides:
-        params = _build(StabilityParams, params, overrides, "stability")
+        params = _params.with_overrides(StabilityParams, params, overrides, "stability")
     return ContactStability(points, probabilities, params).evaluate(wrist)
 
 

@@ -26,7 +26,6 @@ Example
 
 from __future__ import annotations
 
-import copyreg
 import csv
 import time
 from dataclasses import dataclass, field
@@ -36,6 +35,7 @@ from typing import Any, Callable, Protocol, runtime_checkable
 import numpy as np
 
 from ._core import haptics as _h
+from . import _params
 from .errors import InputError
 
 ProxyParams = _h.ProxyParams
@@ -51,19 +51,7 @@ __all__ = ["ProxyParams", "HapticState", "SphereCloud", "HapticRenderer", "LOOP_
            "write_trajectory_csv"]
 
 
-def _fields(params) -> dict[str, Any]:
-    return {n: getattr(params, n) for n, v in vars(type(params)).items()
-            if isinstance(v, property) and not n.startswith("_")}
-
-
-def _restore(fields: dict[str, Any]) -> ProxyParams:
-    p = ProxyParams()
-    for n, v in fields.items():
-        setattr(p, n, v)
-    return p
-
-
-copyreg.pickle(ProxyParams, lambda p: (_restore, (_fields(p),)))
+_params.picklable(ProxyParams)  # pickles by its fields (for worker processes)
 
 
 def proxy_params(base: ProxyParams | None = None, **overrides: Any) -> ProxyParams:
@@ -77,17 +65,7 @@ def proxy_params(base: ProxyParams | None = None, **overrides: Any) -> ProxyPara
     InputError
         For an unknown name, a wrong type or a value out of range (the message names it).
     """
-    params = ProxyParams() if base is None else _restore(_fields(base))
-    known = _fields(params)
-    for name, value in overrides.items():
-        if name not in known:
-            raise InputError(f"{name} is not a proxy parameter (known: {', '.join(sorted(known))})")
-        try:
-            setattr(params, name, value)
-        except TypeError as e:
-            raise InputError(f"{name} has the wrong type: {e}") from None
-    params.validate()
-    return params
+    return _params.with_overrides(ProxyParams, base, overrides, "proxy")
 
 
 @runtime_checkable
