@@ -89,7 +89,11 @@ clean:
 .PHONY: fuzz sanitize sanitize-cpp sanitize-python
 FUZZ_EXAMPLES ?= 2000
 SANITIZE_DIR := build/sanitize
-SANITIZE_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g
+# EIGEN_MALLOC_ALREADY_ALIGNED=1: under ASan, Eigen would switch to its own aligned malloc
+# (Memory.h tests __SANITIZE_ADDRESS__), while Debian's PCL, built without ASan, frees with
+# plain free: PCL's inline Eigen code resolved to ours then frees what it did not allocate.
+SANITIZE_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g \
+  -DEIGEN_MALLOC_ALREADY_ALIGNED=1
 # The ASan runtime must be the first library of the (uninstrumented) Python process.
 # libstdc++ too: the ASan runtime must find __cxa_throw at start-up (python does not load it).
 ASAN_RUNTIME = $(shell gcc -print-file-name=libasan.so) $(shell gcc -print-file-name=libstdc++.so)
