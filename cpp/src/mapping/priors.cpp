@@ -56,6 +56,10 @@ class PriorContext {
     const double r = 32768.0 * tree_.getResolution();
     return std::fabs(p.x) < r && std::fabs(p.y) < r && std::fabs(p.z) < r;
   }
+  void require_origin(const Point3& origin) const {
+    if (!(std::isfinite(origin.x) && std::isfinite(origin.y) && std::isfinite(origin.z)) || !in_range(origin))
+      fail_argument("origin", "finite and within OctoMap's key range", "a point outside it");
+  }
   void require_points(const char* name, const std::vector<Point3>& pts) const {
     for (std::size_t i = 0; i < pts.size(); ++i) {
       const Point3& p = pts[i];
@@ -168,9 +172,7 @@ PriorStats OccupancyMap::apply_occlusion_prior(const Point3& origin, const Plane
   WriteGuard guard(*this);
   const auto start = Clock::now();
   PriorContext ctx(*tree_, params_, prior_cells_);
-  if (!(std::isfinite(origin.x) && std::isfinite(origin.y) && std::isfinite(origin.z)) ||
-      !ctx.in_range(origin))
-    fail_argument("origin", "finite and within OctoMap's key range", "a point outside it");
+  ctx.require_origin(origin);
   const UnitPlane plane = unit_plane(table, origin);
   ctx.require_points("object_points", object_points);
   const double res = tree_->getResolution();
@@ -206,9 +208,7 @@ PriorStats OccupancyMap::apply_transparency_prior(const Point3& origin, const Pl
   WriteGuard guard(*this);
   const auto start = Clock::now();
   PriorContext ctx(*tree_, params_, prior_cells_);
-  if (!(std::isfinite(origin.x) && std::isfinite(origin.y) && std::isfinite(origin.z)) ||
-      !ctx.in_range(origin))
-    fail_argument("origin", "finite and within OctoMap's key range", "a point outside it");
+  ctx.require_origin(origin);
   const UnitPlane plane = unit_plane(table, origin);
   ctx.require_points("object_points", object_points);
   ctx.require_points("shadow_points", shadow_points);
