@@ -45,58 +45,36 @@ class KeyBox {
     const std::size_t words = std::size_t(nb_[0]) * nb_[1] * nb_[2];
     free_.assign(words, 0);
     occ_.assign(words, 0);
-    // Rows padded to whole words, so that a word never straddles two rows.
-    row_words_ = (std::size_t(4) * nb_[0] + 63) / 64;
-    lin_.assign(row_words_ * 16 * std::size_t(nb_[1]) * nb_[2], 0);
     for (int i = 0; i < 64; ++i) table_[i] = std::uint8_t(morton_bit(i & 3, (i >> 2) & 3, (i >> 4) & 3));
-    // nibble (4 cells along x) of row (y, z) in a brick -> its bits in the Morton word
-    for (int row = 0; row < 16; ++row)
-      for (int nib = 0; nib < 16; ++nib) {
-        std::uint64_t m = 0;
-        for (int x = 0; x < 4; ++x)
-          if (nib & (1 << x)) m |= std::uint64_t(1) << table_[x | (row << 2)];
-        scatter_[row][nib] = m;
+    // Bit address (word index * 64 + bit) of a cell = ax(x) + ay(y) + az(z): the word
+    // parts add and the bit parts are disjoint bits of the Morton index. One entry of guard
+    // at -1 and at the size on each axis puts the sum past the bitmap, so that a walk that
+    // steps out of the box sees it in one compare (a walk stops at its first step out).
+    const std::uint64_t stride[3] = {1, std::uint64_t(nb_[0]), std::uint64_t(nb_[0]) * std::uint64_t(nb_[1])};
+    for (int d = 0; d < 3; ++d) {
+      address_[d].assign(std::size_t(4 * nb_[d] + 2), kGuard);
+      for (int c = 0; c < 4 * nb_[d]; ++c) {
+        const int low = c & 3;
+        const std::uint64_t bit = std::uint64_t(((low & 1) << d) | ((low >> 1) << (d + 3)));
+        address_[d][std::size_t(c + 1)] = ((std::uint64_t(c >> 2) * stride[d]) << 6) | bit;
       }
+    }
     return true;
   }
 
-  // Linear layout for the ray marching: bit x + nx (y + ny z) of the box, so that a step
-  // along an axis is a constant increment of the index.
-  std::int64_t nx() const { return 64 * std::int64_t(row_words_); }
-  std::int64_t nxy() const { return nx() * 4 * std::int64_t(nb_[1]); }
-  std::int64_t linear(const octomap::OcTreeKey& k) const {
-    return (int(k[0]) - lo_[0]) + nx() * ((int(k[1]) - lo_[1]) + 4 * std::int64_t(nb_[1]) * (int(k[2]) - lo_[2]));
-  }
-  std::uint64_t* linear_bits() { return lin_.data(); }
-  // Brick layout for the early-stopping walk: a ray stays several cells in one word and the
-  // words of neighbouring bricks share cache lines, where the linear layout jumps a row
-  // (and a cache line) at every y or z step.
+  // The bitmaps are laid out in bricks: a ray stays several cells in one word and the
+  // words of neighbouring bricks share cache lines.
   std::uint64_t* brick_bits() { return free_.data(); }
   const std::uint8_t* morton_table() const { return table_.data(); }
   int nbx() const { return nb_[0]; }
   int nby() const { return nb_[1]; }
   int nbz() const { return nb_[2]; }
-  std::int64_t linear_size() const { return 64 * std::int64_t(lin_.size()); }
+  // Address table of axis d, indexed by the local coordinate (-1 and 4 nb_[d] are guards).
+  const std::uint64_t* address(int d) const { return address_[std::size_t(d)].data() + 1; }
+  // Bit addresses at or past this are outside the box.
+  std::uint64_t address_limit() const { return 64 * std::uint64_t(free_.size()); }
   void local(const octomap::OcTreeKey& k, int out[3]) const {
     for (int d = 0; d < 3; ++d) out[d] = int(k[d]) - lo_[d];
-  }
-
-  // Moves the linear free bits into the brick words, visiting only the non-zero words (a
-  // frame's rays fill a small part of a box that long rays make large).
-  void gather_linear() {
-    const std::size_t rows_y = 4 * std::size_t(nb_[1]);
-    for (std::size_t w = 0; w < lin_.size(); ++w) {
-      std::uint64_t bits = lin_[w];
-      if (!bits) continue;
-      const std::size_t row = w / row_words_, x0 = 64 * (w % row_words_);
-      const std::size_t y = row % rows_y, z = row / rows_y;
-      const int r = int((y & 3) | ((z & 3) << 2));
-      const std::size_t base = ((z >> 2) * std::size_t(nb_[1]) + (y >> 2)) * std::size_t(nb_[0]);
-      for (int j = 0; bits; ++j, bits >>= 4) {
-        const unsigned nib = unsigned(bits) & 15u;
-        if (nib) free_[base + ((x0 >> 2) + std::size_t(j))] |= scatter_[r][nib];
-      }
-    }
   }
 
   // Word index and bit of an absolute key inside the box.
@@ -225,11 +203,11 @@ class KeyBox {
 
   int lo_[3] = {0, 0, 0};
   int nb_[3] = {0, 0, 0};
-  std::vector<std::uint64_t> free_, occ_, lin_;
-  std::size_t row_words_ = 0;
+  static constexpr std::uint64_t kGuard = std::uint64_t(1) << 60;
+  std::vector<std::uint64_t> free_, occ_;
+  std::array<std::vector<std::uint64_t>, 3> address_;
   std::vector<Level> levels_;
   std::array<std::uint8_t, 64> table_{};
-  std::uint64_t scatter_[16][16] = {};
 };
 
 // Sets bit m of *w; returns the word as it was. Shared: several threads mark the same
@@ -248,75 +226,25 @@ inline std::uint64_t mark(std::uint64_t* w, std::uint64_t m) {
   }
 }
 
-// OctoMap's computeRayKeys (see for_each_ray_key) with the keys as a linear bit index and
-// a branch-free axis choice: the choice is data-dependent and mispredicted about a third of
-// the time, which made the branchy loop ~10 ns per cell.
+// OctoMap's computeRayKeys (see for_each_ray_key), marking the keys in the brick bitmap
+// through the box's address tables: the axis test and the double arithmetic are
+// computeRayKeys' own, so that the cells are OctoMap's exactly.
 template <bool kShared>
 void march(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d& origin,
            const octomap::OcTreeKey& key_origin, const octomap::point3d& end) {
   const octomap::OcTreeKey key_end = tree.coordToKey(end);
   if (key_origin == key_end) return;
-  std::uint64_t* bits = box.linear_bits();
-  std::int64_t idx = box.linear(key_origin);
-  mark<kShared>(&bits[idx >> 6], std::uint64_t(1) << (idx & 63));
-  octomap::point3d direction = end - origin;
-  const float length = static_cast<float>(direction.norm());
-  direction /= length;
-  const double res = tree.getResolution();
-  double t[3], dt[3];
-  std::int64_t inc[3];
-  const std::int64_t stride[3] = {1, box.nx(), box.nxy()};
-  const std::uint64_t limit = static_cast<std::uint64_t>(box.linear_size());
-  int remaining = 0;
-  for (unsigned i = 0; i < 3; ++i) {
-    const int step = direction(i) > 0.0 ? 1 : (direction(i) < 0.0 ? -1 : 0);
-    inc[i] = step * stride[i];
-    remaining += std::abs(int(key_end[i]) - int(key_origin[i]));
-    if (step != 0) {
-      double border = tree.keyToCoord(key_origin[i]);
-      border += static_cast<float>(step * res * 0.5);
-      t[i] = (border - origin(i)) / direction(i);
-      dt[i] = res / std::fabs(direction(i));
-    } else {
-      t[i] = std::numeric_limits<double>::max();
-      dt[i] = 0.0;
-    }
-  }
-  double tx = t[0], ty = t[1], tz = t[2];
-  const double dx = dt[0], dy = dt[1], dz = dt[2];
-  const double len = length;
-  // `remaining` steps reach the end cell, which is not marked; OctoMap also stops once the
-  // travelled distance passes the ray's length.
-  for (int s = 1; s < remaining; ++s) {
-    const bool xy = tx < ty, xz = tx < tz, yz = ty < tz;
-    const bool sx = xy & xz, sy = !xy & yz, sz = !(sx | sy);
-    tx += sx ? dx : 0.0;
-    ty += sy ? dy : 0.0;
-    tz += sz ? dz : 0.0;
-    idx += (sx ? inc[0] : 0) + (sy ? inc[1] : 0) + (sz ? inc[2] : 0);
-    if (std::min(std::min(tx, ty), tz) > len) break;
-    if (static_cast<std::uint64_t>(idx) >= limit) break;  // memory safety; the box's margin keeps rays inside
-    mark<kShared>(&bits[idx >> 6], std::uint64_t(1) << (idx & 63));
-  }
-}
-
-// The same line walked from the end cell back toward the origin, marking cells until the
-// origin's or until `stop` cells in a row were already marked: near the camera the rays of
-// one frame are far denser than the cells, so the rest of the way was marked by the rays
-// cast before (the outline rays, cast in full, cover the frustum's edges).
-template <bool kShared>
-void march_back(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d& origin,
-                const octomap::OcTreeKey& key_origin, const octomap::point3d& end, int stop) {
-  const octomap::OcTreeKey key_end = tree.coordToKey(end);
-  if (key_origin == key_end) return;
-  std::uint64_t* bits = box.brick_bits();
-  const std::uint8_t* table = box.morton_table();
-  const std::size_t nbx = std::size_t(box.nbx()), nby = std::size_t(box.nby());
-  const unsigned size_x = 4u * unsigned(box.nbx()), size_y = 4u * unsigned(box.nby()),
-                 size_z = 4u * unsigned(box.nbz());
+  std::uint64_t* __restrict bits = box.brick_bits();
+  const std::uint64_t limit = box.address_limit();
   int c[3];
-  box.local(key_end, c);
-  octomap::point3d direction = origin - end;
+  box.local(key_origin, c);
+  const std::uint64_t* px = box.address(0) + c[0];
+  const std::uint64_t* py = box.address(1) + c[1];
+  const std::uint64_t* pz = box.address(2) + c[2];
+  std::uint64_t a = *px + *py + *pz;
+  if (a >= limit) return;  // memory safety; the origin is inside the box by construction
+  mark<kShared>(bits + (a >> 6), std::uint64_t(1) << (a & 63));
+  octomap::point3d direction = end - origin;
   const float length = static_cast<float>(direction.norm());
   direction /= length;
   const double res = tree.getResolution();
@@ -327,9 +255,9 @@ void march_back(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d
     step[i] = direction(i) > 0.0 ? 1 : (direction(i) < 0.0 ? -1 : 0);
     remaining += std::abs(int(key_end[i]) - int(key_origin[i]));
     if (step[i] != 0) {
-      double border = tree.keyToCoord(key_end[i]);
+      double border = tree.keyToCoord(key_origin[i]);
       border += static_cast<float>(step[i] * res * 0.5);
-      t[i] = (border - end(i)) / direction(i);
+      t[i] = (border - origin(i)) / direction(i);
       dt[i] = res / std::fabs(direction(i));
     } else {
       t[i] = std::numeric_limits<double>::max();
@@ -338,29 +266,104 @@ void march_back(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d
   }
   double tx = t[0], ty = t[1], tz = t[2];
   const double dx = dt[0], dy = dt[1], dz = dt[2];
-  int x = c[0], y = c[1], z = c[2];
-  int run = 0;
-  for (int s = 1; s <= remaining; ++s) {
+  const std::ptrdiff_t sx_ = step[0], sy_ = step[1], sz_ = step[2];
+  const double len = length;
+  // `remaining` steps reach the end cell, which is not marked; OctoMap also stops once the
+  // travelled distance passes the ray's length.
+  for (int s = 1; s < remaining; ++s) {
     const bool xy = tx < ty, xz = tx < tz, yz = ty < tz;
     const bool sx = xy & xz, sy = !xy & yz, sz = !(sx | sy);
     tx += sx ? dx : 0.0;
     ty += sy ? dy : 0.0;
     tz += sz ? dz : 0.0;
-    x += sx ? step[0] : 0;
-    y += sy ? step[1] : 0;
-    z += sz ? step[2] : 0;
-    // Memory safety: the float walk can step a cell past the endpoints' box (the box's margin
+    px += sx ? sx_ : 0;
+    py += sy ? sy_ : 0;
+    pz += sz ? sz_ : 0;
+    if (std::min(std::min(tx, ty), tz) > len) break;
+    a = *px + *py + *pz;
+    if (a >= limit) break;  // memory safety; the box's margin keeps rays inside
+    mark<kShared>(bits + (a >> 6), std::uint64_t(1) << (a & 63));
+  }
+}
+
+// Fixed-point time along a backward walk: metres times 2^kTimeShift in an int64 (2^-48 m
+// steps, far below a cell's float error). Integer compares and adds are the walk's serial
+// chain and are shorter than double ones. Times past kTimeCap never win the axis choice (no
+// ray inside the key range is that long).
+constexpr int kTimeShift = 48;
+constexpr double kTimeCap = 8192.0;
+constexpr std::int64_t kTimeNever = std::int64_t(1) << 61;
+inline std::int64_t fixed_time(double t) {
+  return t < kTimeCap ? static_cast<std::int64_t>(std::llround(std::ldexp(t, kTimeShift))) : kTimeNever;
+}
+
+// The same line as OctoMap's ray walked from the end cell back toward the origin, marking
+// cells until the origin's or until `stop` cells in a row were already marked: near the
+// camera the rays of one frame are far denser than the cells, so the rest of the way was
+// marked by the rays cast before (the outline rays, cast in full, cover the frustum's
+// edges). Not OctoMap's float walk operation for operation (that is `march`'s job): the
+// same DDA in fixed point, which can differ from it only on exact ties between axes.
+template <bool kShared>
+void march_back(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d& origin,
+                const octomap::OcTreeKey& key_origin, const octomap::point3d& end, int stop) {
+  const octomap::OcTreeKey key_end = tree.coordToKey(end);
+  if (key_origin == key_end) return;
+  std::uint64_t* __restrict bits = box.brick_bits();
+  const std::uint64_t limit = box.address_limit();
+  int c[3];
+  box.local(key_end, c);
+  octomap::point3d direction = origin - end;
+  const float length = static_cast<float>(direction.norm());
+  direction /= length;
+  const double res = tree.getResolution();
+  std::int64_t t[3], dt[3];
+  int step[3];
+  int remaining = 0;
+  for (unsigned i = 0; i < 3; ++i) {
+    step[i] = direction(i) > 0.0 ? 1 : (direction(i) < 0.0 ? -1 : 0);
+    remaining += std::abs(int(key_end[i]) - int(key_origin[i]));
+    if (step[i] != 0) {
+      double border = tree.keyToCoord(key_end[i]);
+      border += static_cast<float>(step[i] * res * 0.5);
+      t[i] = fixed_time((border - end(i)) / direction(i));
+      dt[i] = fixed_time(res / std::fabs(direction(i)));
+    } else {
+      t[i] = kTimeNever;
+      dt[i] = 0;
+    }
+  }
+  std::int64_t tx = t[0], ty = t[1], tz = t[2];
+  const std::int64_t dx = dt[0], dy = dt[1], dz = dt[2];
+  const std::ptrdiff_t sx_ = step[0], sy_ = step[1], sz_ = step[2];
+  // The address of the cell is the sum of three table entries, one per axis: a step moves
+  // one pointer, where recomputing the brick index and Morton bit from x, y, z took about
+  // fifteen operations per cell (the walk is bound by their count, not by the bitmap's
+  // cache lines). The axis choice is left to branches: predicted, they cost less than the
+  // select chain (measured).
+  const std::uint64_t* px = box.address(0) + c[0];
+  const std::uint64_t* py = box.address(1) + c[1];
+  const std::uint64_t* pz = box.address(2) + c[2];
+  int run = 0;
+  for (int s = remaining; s > 0; --s) {
+    const bool xy = tx < ty, xz = tx < tz, yz = ty < tz;
+    const bool sx = xy & xz, sy = !xy & yz, sz = !(sx | sy);
+    tx += sx ? dx : 0;
+    ty += sy ? dy : 0;
+    tz += sz ? dz : 0;
+    px += sx ? sx_ : 0;
+    py += sy ? sy_ : 0;
+    pz += sz ? sz_ : 0;
+    const std::uint64_t a = *px + *py + *pz;
+    // Memory safety: the walk can step a cell past the endpoints' box (the box's margin
     // absorbs that); never index outside it.
-    if (unsigned(x) >= size_x || unsigned(y) >= size_y || unsigned(z) >= size_z) return;
-    std::uint64_t& word = bits[(std::size_t(z >> 2) * nby + std::size_t(y >> 2)) * nbx + std::size_t(x >> 2)];
-    const std::uint64_t m = std::uint64_t(1) << table[(x & 3) | ((y & 3) << 2) | ((z & 3) << 4)];
+    if (a >= limit) return;
+    const std::uint64_t m = std::uint64_t(1) << (a & 63);
     // Shared: the bit may be set by another thread between the test and the OR; the OR's
     // old value decides, so each cell counts as "already marked" for at most one of them.
-    if (mark<kShared>(&word, m) & m) {
-      if (++run >= stop) return;
-    } else {
-      run = 0;
-    }
+    // The run count is branch-free: whether a cell is new is a coin toss for the predictor.
+    const int was = int((mark<kShared>(bits + (a >> 6), m) & m) != 0);
+    run = (run + was) & -was;
+    if (run >= stop) return;
   }
 }
 
@@ -487,7 +490,6 @@ FastScanCounts fast_insert(octomap::OcTree& tree, const float* xyz, std::size_t 
   const int shares = static_cast<int>(std::min<std::size_t>(std::size_t(std::max(1, threads)), n / 4096 + 1));
   if (shares <= 1) {
     for (const std::size_t i : full) march<false>(box, tree, origin, ko, ends[i]);
-    box.gather_linear();
     for (const std::size_t i : back)
       march_back<false>(box, tree, origin, ko, ends[i], first[i] ? early_stop : std::max(1, early_stop / 6));
   } else {
@@ -495,7 +497,6 @@ FastScanCounts fast_insert(octomap::OcTree& tree, const float* xyz, std::size_t 
       for (std::size_t j = b; j < e; ++j) march<true>(box, tree, origin, ko, ends[full[j]]);
     };
     run_shares(full.size(), shares, full_share);
-    box.gather_linear();
     auto back_share = [&](std::size_t b, std::size_t e) {
       for (std::size_t j = b; j < e; ++j) {
         const std::size_t i = back[j];
