@@ -104,6 +104,9 @@ class KeyBox {
   void finish(std::size_t& n_free, std::size_t& n_occ) {
     n_free = n_occ = 0;
     for (std::size_t i = 0; i < free_.size(); ++i) {
+      // Most words of a frame's box are empty; the counts are a library call on a plain
+      // x86-64 target (no popcnt instruction assumed).
+      if (!(free_[i] | occ_[i])) continue;
       free_[i] &= ~occ_[i];
       n_free += std::size_t(__builtin_popcountll(free_[i]));
       n_occ += std::size_t(__builtin_popcountll(occ_[i]));
@@ -134,14 +137,14 @@ class KeyBox {
     const std::uint64_t m = std::uint64_t(1) << table_[(x & 3) | ((y & 3) << 2) | ((z & 3) << 4)];
     return word_flags(f, o, m);
   }
-  bool occupied_leaf(const int b[3]) const {
-    const octomap::OcTreeKey k{static_cast<octomap::key_type>(b[0]), static_cast<octomap::key_type>(b[1]),
-                               static_cast<octomap::key_type>(b[2])};
-    std::size_t w;
-    int bit;
-    locate(k, w, bit);
-    return (occ_[w] >> bit) & 1;
+  // The free and occupied words of the brick holding key b (inside the box).
+  void brick(const int b[3], std::uint64_t& f, std::uint64_t& o) const {
+    const int x = b[0] - lo_[0], y = b[1] - lo_[1], z = b[2] - lo_[2];
+    const std::size_t w = (std::size_t(z >> 2) * nb_[1] + std::size_t(y >> 2)) * nb_[0] + std::size_t(x >> 2);
+    f = free_[w];
+    o = occ_[w];
   }
+
 
  private:
   struct Level {
@@ -231,8 +234,7 @@ inline std::uint64_t mark(std::uint64_t* w, std::uint64_t m) {
 // computeRayKeys' own, so that the cells are OctoMap's exactly.
 template <bool kShared>
 void march(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d& origin,
-           const octomap::OcTreeKey& key_origin, const octomap::point3d& end) {
-  const octomap::OcTreeKey key_end = tree.coordToKey(end);
+           const octomap::OcTreeKey& key_origin, const octomap::point3d& end, const octomap::OcTreeKey& key_end) {
   if (key_origin == key_end) return;
   std::uint64_t* __restrict bits = box.brick_bits();
   const std::uint64_t limit = box.address_limit();
@@ -294,7 +296,7 @@ constexpr int kTimeShift = 48;
 constexpr double kTimeCap = 8192.0;
 constexpr std::int64_t kTimeNever = std::int64_t(1) << 61;
 inline std::int64_t fixed_time(double t) {
-  return t < kTimeCap ? static_cast<std::int64_t>(std::llround(std::ldexp(t, kTimeShift))) : kTimeNever;
+  return t < kTimeCap ? static_cast<std::int64_t>(t * double(std::int64_t(1) << kTimeShift)) : kTimeNever;
 }
 
 // The same line as OctoMap's ray walked from the end cell back toward the origin, marking
@@ -305,8 +307,8 @@ inline std::int64_t fixed_time(double t) {
 // same DDA in fixed point, which can differ from it only on exact ties between axes.
 template <bool kShared>
 void march_back(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d& origin,
-                const octomap::OcTreeKey& key_origin, const octomap::point3d& end, int stop) {
-  const octomap::OcTreeKey key_end = tree.coordToKey(end);
+                const octomap::OcTreeKey& key_origin, const octomap::point3d& end, const octomap::OcTreeKey& key_end,
+                int stop) {
   if (key_origin == key_end) return;
   std::uint64_t* __restrict bits = box.brick_bits();
   const std::uint64_t limit = box.address_limit();
@@ -374,8 +376,23 @@ class Writer {
 
   // Node of the cube (level, b); `fresh` when just created (no children, value 0).
   void visit(octomap::OcTreeNode* node, int level, const int b[3], bool fresh) {
-    if (level == 0) {
-      tree_.updateNodeLogOdds(node, box_.occupied_leaf(b) ? hit_ : miss_);
+    if (level <= 2) {
+      // Inside one brick: its two words hold the cube's cells (a 2x2x2 octant is a byte,
+      // a cell a bit, in OctoMap's child order), so the flags are masks of them rather
+      // than a box look-up per child.
+      std::uint64_t f, o;
+      box_.brick(b, f, o);
+      if (level < 2) {
+        const int c = (((b[0] >> 1) & 1) | (((b[1] >> 1) & 1) << 1) | (((b[2] >> 1) & 1) << 2));
+        f = (f >> (8 * c)) & 0xff;
+        o = (o >> (8 * c)) & 0xff;
+        if (level == 0) {
+          const int i = (b[0] & 1) | ((b[1] & 1) << 1) | ((b[2] & 1) << 2);
+          f = (f >> i) & 1;
+          o = (o >> i) & 1;
+        }
+      }
+      visit_brick(node, level, f, o, fresh);
       return;
     }
     const std::uint8_t f = box_.flags(level, b);
@@ -403,6 +420,36 @@ class Writer {
   }
 
  private:
+  // The cube of edge 2^level <= 4 whose free and occupied cells are the low 8^level bits of
+  // f and o (in Morton order; o and f disjoint): the same rules as visit.
+  void visit_brick(octomap::OcTreeNode* node, int level, std::uint64_t f, std::uint64_t o, bool fresh) {
+    if (level == 0) {
+      tree_.updateNodeLogOdds(node, o ? hit_ : miss_);
+      return;
+    }
+    const std::uint64_t all = level == 2 ? ~std::uint64_t(0) : std::uint64_t(0xff);
+    const bool leaf = !tree_.nodeHasChildren(node);
+    if (f == all && leaf) {
+      tree_.updateNodeLogOdds(node, miss_);
+      return;
+    }
+    if (leaf && !fresh) tree_.expandNode(node);
+    const int width = level == 2 ? 8 : 1;
+    const std::uint64_t child_mask = level == 2 ? 0xff : 1;
+    for (unsigned c = 0; c < 8; ++c) {
+      const std::uint64_t cf = (f >> (width * c)) & child_mask, co = (o >> (width * c)) & child_mask;
+      if (!(cf | co)) continue;
+      if (tree_.nodeChildExists(node, c)) {
+        visit_brick(tree_.getNodeChild(node, c), level - 1, cf, co, false);
+      } else {
+        octomap::OcTreeNode* child = tree_.createNodeChild(node, c);
+        child->setLogOdds(0.0f);
+        visit_brick(child, level - 1, cf, co, true);
+      }
+    }
+    if (!tree_.pruneNode(node)) node->updateOccupancyChildren();
+  }
+
   octomap::OcTree& tree_;
   const KeyBox& box_;
   const float hit_, miss_;
@@ -451,6 +498,7 @@ FastScanCounts fast_insert(octomap::OcTree& tree, const float* xyz, std::size_t 
   FastScanCounts out;
   // Endpoints (cut at max_range as computeUpdate does) and their key bounds.
   std::vector<octomap::point3d> ends(n);
+  std::vector<octomap::OcTreeKey> keys(n);
   std::vector<std::uint8_t> hit(n, 1);
   const octomap::OcTreeKey ko = tree.coordToKey(origin);
   int lo[3] = {ko[0], ko[1], ko[2]}, hi[3] = {ko[0], ko[1], ko[2]};
@@ -462,7 +510,7 @@ FastScanCounts fast_insert(octomap::OcTree& tree, const float* xyz, std::size_t 
       hit[i] = 0;
     }
     ends[i] = p;
-    const octomap::OcTreeKey k = tree.coordToKey(p);
+    const octomap::OcTreeKey k = keys[i] = tree.coordToKey(p);
     for (int d = 0; d < 3; ++d) {
       lo[d] = std::min(lo[d], int(k[d]));
       hi[d] = std::max(hi[d], int(k[d]));
@@ -480,27 +528,28 @@ FastScanCounts fast_insert(octomap::OcTree& tree, const float* xyz, std::size_t 
   // back beside a ray that covered nearly all of its cells, so it stops sooner.
   std::vector<std::uint8_t> first(n, 1);
   for (std::size_t i = 0; i < n; ++i)
-    if (hit[i]) first[i] = box.set_occupied(tree.coordToKey(ends[i])) ? 1 : 0;
+    if (hit[i]) first[i] = box.set_occupied(keys[i]) ? 1 : 0;
   // Outline rays (and every ray without early stopping) in full first, then the others.
   const bool all_full = early_stop <= 0 || outline.size() != n;
   std::vector<std::size_t> full, back;
+  (all_full ? full : back).reserve(n);
   for (std::size_t i = 0; i < n; ++i) (all_full || outline[i] ? full : back).push_back(i);
   out.rays = full.size() + back.size();
   // Below a few thousand rays a thread costs more than it saves.
   const int shares = static_cast<int>(std::min<std::size_t>(std::size_t(std::max(1, threads)), n / 4096 + 1));
   if (shares <= 1) {
-    for (const std::size_t i : full) march<false>(box, tree, origin, ko, ends[i]);
+    for (const std::size_t i : full) march<false>(box, tree, origin, ko, ends[i], keys[i]);
     for (const std::size_t i : back)
-      march_back<false>(box, tree, origin, ko, ends[i], first[i] ? early_stop : std::max(1, early_stop / 6));
+      march_back<false>(box, tree, origin, ko, ends[i], keys[i], first[i] ? early_stop : std::max(1, early_stop / 6));
   } else {
     auto full_share = [&](std::size_t b, std::size_t e) {
-      for (std::size_t j = b; j < e; ++j) march<true>(box, tree, origin, ko, ends[full[j]]);
+      for (std::size_t j = b; j < e; ++j) march<true>(box, tree, origin, ko, ends[full[j]], keys[full[j]]);
     };
     run_shares(full.size(), shares, full_share);
     auto back_share = [&](std::size_t b, std::size_t e) {
       for (std::size_t j = b; j < e; ++j) {
         const std::size_t i = back[j];
-        march_back<true>(box, tree, origin, ko, ends[i], first[i] ? early_stop : std::max(1, early_stop / 6));
+        march_back<true>(box, tree, origin, ko, ends[i], keys[i], first[i] ? early_stop : std::max(1, early_stop / 6));
       }
     };
     run_shares(back.size(), shares, back_share);
