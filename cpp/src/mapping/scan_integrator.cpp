@@ -272,26 +272,37 @@ void march(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d& ori
   const double len = length;
   // `remaining` steps reach the end cell, which is not marked; OctoMap also stops once the
   // travelled distance passes the ray's length.
+  std::uint64_t ax = *px, ay = *py, az = *pz;
   for (int s = 1; s < remaining; ++s) {
-    const bool xy = tx < ty, xz = tx < tz, yz = ty < tz;
-    const bool sx = xy & xz, sy = !xy & yz, sz = !(sx | sy);
-    tx += sx ? dx : 0.0;
-    ty += sy ? dy : 0.0;
-    tz += sz ? dz : 0.0;
-    px += sx ? sx_ : 0;
-    py += sy ? sy_ : 0;
-    pz += sz ? sz_ : 0;
+    // computeRayKeys' axis rule (x if tx is below both, else y if ty < tz, else z); one
+    // axis moves, so one table entry is read.
+    if (tx < ty) {
+      if (tx < tz) {
+        tx += dx;
+        ax = *(px += sx_);
+      } else {
+        tz += dz;
+        az = *(pz += sz_);
+      }
+    } else if (ty < tz) {
+      ty += dy;
+      ay = *(py += sy_);
+    } else {
+      tz += dz;
+      az = *(pz += sz_);
+    }
     if (std::min(std::min(tx, ty), tz) > len) break;
-    a = *px + *py + *pz;
+    a = ax + ay + az;
     if (a >= limit) break;  // memory safety; the box's margin keeps rays inside
     mark<kShared>(bits + (a >> 6), std::uint64_t(1) << (a & 63));
   }
 }
 
-// Fixed-point time along a backward walk: metres times 2^kTimeShift in an int64 (2^-48 m
-// steps, far below a cell's float error). Integer compares and adds are the walk's serial
-// chain and are shorter than double ones. Times past kTimeCap never win the axis choice (no
-// ray inside the key range is that long).
+// Fixed-point time along a backward walk: a fraction of the ray's length times
+// 2^kTimeShift in an int64 (steps of 2^-48 of the ray, far below a cell's float error).
+// Integer compares and adds are the walk's serial chain and are shorter than double ones.
+// Times past kTimeCap (an axis whose crossings lie thousands of ray lengths away) never win
+// the axis choice.
 constexpr int kTimeShift = 48;
 constexpr double kTimeCap = 8192.0;
 constexpr std::int64_t kTimeNever = std::int64_t(1) << 61;
@@ -314,21 +325,21 @@ void march_back(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d
   const std::uint64_t limit = box.address_limit();
   int c[3];
   box.local(key_end, c);
-  octomap::point3d direction = origin - end;
-  const float length = static_cast<float>(direction.norm());
-  direction /= length;
+  // Time in units of the ray's length (t = 1 at the origin): only the order of the three
+  // axes' crossings matters, and this needs no square root and one division per axis.
   const double res = tree.getResolution();
   std::int64_t t[3], dt[3];
   int step[3];
   int remaining = 0;
   for (unsigned i = 0; i < 3; ++i) {
-    step[i] = direction(i) > 0.0 ? 1 : (direction(i) < 0.0 ? -1 : 0);
+    const double d = double(origin(i)) - double(end(i));
+    step[i] = d > 0.0 ? 1 : (d < 0.0 ? -1 : 0);
     remaining += std::abs(int(key_end[i]) - int(key_origin[i]));
     if (step[i] != 0) {
-      double border = tree.keyToCoord(key_end[i]);
-      border += static_cast<float>(step[i] * res * 0.5);
-      t[i] = fixed_time((border - end(i)) / direction(i));
-      dt[i] = fixed_time(res / std::fabs(direction(i)));
+      const double inv = 1.0 / d;
+      const double border = tree.keyToCoord(key_end[i]) + step[i] * res * 0.5;
+      t[i] = fixed_time((border - end(i)) * inv);
+      dt[i] = fixed_time(res * std::fabs(inv));
     } else {
       t[i] = kTimeNever;
       dt[i] = 0;
@@ -338,24 +349,34 @@ void march_back(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d
   const std::int64_t dx = dt[0], dy = dt[1], dz = dt[2];
   const std::ptrdiff_t sx_ = step[0], sy_ = step[1], sz_ = step[2];
   // The address of the cell is the sum of three table entries, one per axis: a step moves
-  // one pointer, where recomputing the brick index and Morton bit from x, y, z took about
-  // fifteen operations per cell (the walk is bound by their count, not by the bitmap's
-  // cache lines). The axis choice is left to branches: predicted, they cost less than the
-  // select chain (measured).
+  // one pointer and reads one entry, where recomputing the brick index and Morton bit from
+  // x, y, z took about fifteen operations per cell (the walk is bound by its operation
+  // count, not by the bitmap's cache lines). The axis choice is branches: predicted, they
+  // cost less than a branch-free select chain (measured: a quarter slower) and let only the
+  // moving axis be updated.
   const std::uint64_t* px = box.address(0) + c[0];
   const std::uint64_t* py = box.address(1) + c[1];
   const std::uint64_t* pz = box.address(2) + c[2];
+  std::uint64_t ax = *px, ay = *py, az = *pz;
   int run = 0;
   for (int s = remaining; s > 0; --s) {
-    const bool xy = tx < ty, xz = tx < tz, yz = ty < tz;
-    const bool sx = xy & xz, sy = !xy & yz, sz = !(sx | sy);
-    tx += sx ? dx : 0;
-    ty += sy ? dy : 0;
-    tz += sz ? dz : 0;
-    px += sx ? sx_ : 0;
-    py += sy ? sy_ : 0;
-    pz += sz ? sz_ : 0;
-    const std::uint64_t a = *px + *py + *pz;
+    // computeRayKeys' axis rule: x if tx is below both, else y if ty < tz, else z.
+    if (tx < ty) {
+      if (tx < tz) {
+        tx += dx;
+        ax = *(px += sx_);
+      } else {
+        tz += dz;
+        az = *(pz += sz_);
+      }
+    } else if (ty < tz) {
+      ty += dy;
+      ay = *(py += sy_);
+    } else {
+      tz += dz;
+      az = *(pz += sz_);
+    }
+    const std::uint64_t a = ax + ay + az;
     // Memory safety: the walk can step a cell past the endpoints' box (the box's margin
     // absorbs that); never index outside it.
     if (a >= limit) return;
