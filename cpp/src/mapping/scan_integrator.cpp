@@ -58,6 +58,16 @@ class KeyBox {
         const std::uint64_t bit = std::uint64_t(((low & 1) << d) | ((low >> 1) << (d + 3)));
         address_[d][std::size_t(c + 1)] = ((std::uint64_t(c >> 2) * stride[d]) << 6) | bit;
       }
+      // Steps: up_[d][c] = A(c + 1) - A(c) for c in [0, S) and down_[d][S - c] = A(c - 1) -
+      // A(c) for c in [0, S] (S the axis's size), modulo 2^64, so that a walk at c adds the
+      // entry of its pointer to its address and moves the pointer one entry forward in both
+      // directions. A walk keeps one address and three pointers, not three addresses.
+      const std::size_t size = std::size_t(4 * nb_[d]);
+      const std::uint64_t* abs = address_[d].data() + 1;
+      up_[d].resize(size);
+      down_[d].resize(size + 1);
+      for (std::size_t c = 0; c < size; ++c) up_[d][c] = abs[c + 1] - abs[c];
+      for (std::size_t c = 0; c <= size; ++c) down_[d][size - c] = abs[std::ptrdiff_t(c) - 1] - abs[c];
     }
     return true;
   }
@@ -71,6 +81,13 @@ class KeyBox {
   int nbz() const { return nb_[2]; }
   // Address table of axis d, indexed by the local coordinate (-1 and 4 nb_[d] are guards).
   const std::uint64_t* address(int d) const { return address_[std::size_t(d)].data() + 1; }
+  // The step entry for a walk at local coordinate c of axis d moving by `step` (-1, 0, 1);
+  // with 0 the pointer is never read.
+  const std::uint64_t* steps(int d, int c, int step) const {
+    if (step > 0) return up_[std::size_t(d)].data() + c;
+    if (step < 0) return down_[std::size_t(d)].data() + (4 * nb_[d] - c);
+    return up_[std::size_t(d)].data();
+  }
   // Bit addresses at or past this are outside the box.
   std::uint64_t address_limit() const { return 64 * std::uint64_t(free_.size()); }
   void local(const octomap::OcTreeKey& k, int out[3]) const {
@@ -208,7 +225,7 @@ class KeyBox {
   int nb_[3] = {0, 0, 0};
   static constexpr std::uint64_t kGuard = std::uint64_t(1) << 60;
   std::vector<std::uint64_t> free_, occ_;
-  std::array<std::vector<std::uint64_t>, 3> address_;
+  std::array<std::vector<std::uint64_t>, 3> address_, up_, down_;
   std::vector<Level> levels_;
   std::array<std::uint8_t, 64> table_{};
 };
@@ -240,10 +257,7 @@ void march(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d& ori
   const std::uint64_t limit = box.address_limit();
   int c[3];
   box.local(key_origin, c);
-  const std::uint64_t* px = box.address(0) + c[0];
-  const std::uint64_t* py = box.address(1) + c[1];
-  const std::uint64_t* pz = box.address(2) + c[2];
-  std::uint64_t a = *px + *py + *pz;
+  std::uint64_t a = box.address(0)[c[0]] + box.address(1)[c[1]] + box.address(2)[c[2]];
   if (a >= limit) return;  // memory safety; the origin is inside the box by construction
   mark<kShared>(bits + (a >> 6), std::uint64_t(1) << (a & 63));
   octomap::point3d direction = end - origin;
@@ -268,31 +282,31 @@ void march(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d& ori
   }
   double tx = t[0], ty = t[1], tz = t[2];
   const double dx = dt[0], dy = dt[1], dz = dt[2];
-  const std::ptrdiff_t sx_ = step[0], sy_ = step[1], sz_ = step[2];
   const double len = length;
+  const std::uint64_t* px = box.steps(0, c[0], step[0]);
+  const std::uint64_t* py = box.steps(1, c[1], step[1]);
+  const std::uint64_t* pz = box.steps(2, c[2], step[2]);
   // `remaining` steps reach the end cell, which is not marked; OctoMap also stops once the
   // travelled distance passes the ray's length.
-  std::uint64_t ax = *px, ay = *py, az = *pz;
   for (int s = 1; s < remaining; ++s) {
     // computeRayKeys' axis rule (x if tx is below both, else y if ty < tz, else z); one
-    // axis moves, so one table entry is read.
+    // axis moves, so one step entry is read.
     if (tx < ty) {
       if (tx < tz) {
         tx += dx;
-        ax = *(px += sx_);
+        a += *px++;
       } else {
         tz += dz;
-        az = *(pz += sz_);
+        a += *pz++;
       }
     } else if (ty < tz) {
       ty += dy;
-      ay = *(py += sy_);
+      a += *py++;
     } else {
       tz += dz;
-      az = *(pz += sz_);
+      a += *pz++;
     }
     if (std::min(std::min(tx, ty), tz) > len) break;
-    a = ax + ay + az;
     if (a >= limit) break;  // memory safety; the box's margin keeps rays inside
     mark<kShared>(bits + (a >> 6), std::uint64_t(1) << (a & 63));
   }
@@ -347,36 +361,34 @@ void march_back(KeyBox& box, const octomap::OcTree& tree, const octomap::point3d
   }
   std::int64_t tx = t[0], ty = t[1], tz = t[2];
   const std::int64_t dx = dt[0], dy = dt[1], dz = dt[2];
-  const std::ptrdiff_t sx_ = step[0], sy_ = step[1], sz_ = step[2];
-  // The address of the cell is the sum of three table entries, one per axis: a step moves
-  // one pointer and reads one entry, where recomputing the brick index and Morton bit from
-  // x, y, z took about fifteen operations per cell (the walk is bound by its operation
-  // count, not by the bitmap's cache lines). The axis choice is branches: predicted, they
-  // cost less than a branch-free select chain (measured: a quarter slower) and let only the
-  // moving axis be updated.
-  const std::uint64_t* px = box.address(0) + c[0];
-  const std::uint64_t* py = box.address(1) + c[1];
-  const std::uint64_t* pz = box.address(2) + c[2];
-  std::uint64_t ax = *px, ay = *py, az = *pz;
+  // The cell's bit address, moved by one step entry per step (KeyBox::steps), where
+  // recomputing the brick index and Morton bit from x, y, z took about fifteen operations
+  // per cell (the walk is bound by its operation count and register pressure, not by the
+  // bitmap's cache lines). The axis choice is branches: predicted, they cost less than a
+  // branch-free select chain (measured: a quarter slower) and only the moving axis is
+  // touched.
+  std::uint64_t a = box.address(0)[c[0]] + box.address(1)[c[1]] + box.address(2)[c[2]];
+  const std::uint64_t* px = box.steps(0, c[0], step[0]);
+  const std::uint64_t* py = box.steps(1, c[1], step[1]);
+  const std::uint64_t* pz = box.steps(2, c[2], step[2]);
   int run = 0;
   for (int s = remaining; s > 0; --s) {
     // computeRayKeys' axis rule: x if tx is below both, else y if ty < tz, else z.
     if (tx < ty) {
       if (tx < tz) {
         tx += dx;
-        ax = *(px += sx_);
+        a += *px++;
       } else {
         tz += dz;
-        az = *(pz += sz_);
+        a += *pz++;
       }
     } else if (ty < tz) {
       ty += dy;
-      ay = *(py += sy_);
+      a += *py++;
     } else {
       tz += dz;
-      az = *(pz += sz_);
+      a += *pz++;
     }
-    const std::uint64_t a = ax + ay + az;
     // Memory safety: the walk can step a cell past the endpoints' box (the box's margin
     // absorbs that); never index outside it.
     if (a >= limit) return;
