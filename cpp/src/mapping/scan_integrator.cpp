@@ -72,6 +72,15 @@ class KeyBox {
     return true;
   }
 
+  // Frees the bitmaps when they exceed kKeepWords words (a box far larger than a Kinect
+  // frame's at 5 mm), so that a thread keeps at most a few MiB between frames.
+  void release_if_large() {
+    if (free_.capacity() > kKeepWords) {
+      std::vector<std::uint64_t>().swap(free_);
+      std::vector<std::uint64_t>().swap(occ_);
+    }
+  }
+
   // The bitmaps are laid out in bricks: a ray stays several cells in one word and the
   // words of neighbouring bricks share cache lines.
   std::uint64_t* brick_bits() { return free_.data(); }
@@ -224,6 +233,7 @@ class KeyBox {
   int lo_[3] = {0, 0, 0};
   int nb_[3] = {0, 0, 0};
   static constexpr std::uint64_t kGuard = std::uint64_t(1) << 60;
+  static constexpr std::size_t kKeepWords = std::size_t(1) << 20;  // 8 MiB a bitmap
   std::vector<std::uint64_t> free_, occ_;
   std::array<std::vector<std::uint64_t>, 3> address_, up_, down_;
   std::vector<Level> levels_;
@@ -555,7 +565,14 @@ FastScanCounts fast_insert(octomap::OcTree& tree, const float* xyz, std::size_t 
     lo[d] = std::max(0, lo[d] - 2);
     hi[d] = std::min(65535, hi[d] + 2);
   }
-  KeyBox box;
+  // The box's buffers are kept per thread between frames up to kKeepWords words a bitmap:
+  // a frame's bitmaps are megabytes, and fresh pages cost more to fault in than to clear.
+  static thread_local KeyBox kept;
+  KeyBox& box = kept;
+  struct Release {
+    KeyBox& box;
+    ~Release() { box.release_if_large(); }
+  } release{box};
   if (!box.reset(lo, hi)) return out;
   // first[i]: the first point to end in its cell. A later point of the same end cell walks
   // back beside a ray that covered nearly all of its cells, so it stops sooner.
