@@ -163,6 +163,26 @@ TEST(MappingScan, SecondFrameIntoAnExistingTreeMatchesOctomap) {
   EXPECT_EQ(fast.leaf_count(), reference.leaf_count());  // pruned the same way
 }
 
+TEST(MappingScan, KeptBitmapsCarryNothingFromOneFrameToTheNext) {
+  // The fast path keeps its bitmaps per thread between frames: a frame must give the same
+  // map whatever frame (of another box) came before it on the thread.
+  const std::vector<Point3> a = tabletop_frame(kEye, kTarget, 2);
+  const Point3 eye2{-0.6, 0.35, 1.35};
+  const std::vector<Point3> b = tabletop_frame(eye2, kTarget, 1);
+  OccupancyMap first(with(InsertMethod::kFast, false, 1));
+  const ScanStats s1 = insert(first, a, kEye, 2);
+  OccupancyMap other(with(InsertMethod::kFast, false, 1));
+  insert(other, b, eye2, 1);
+  OccupancyMap again(with(InsertMethod::kFast, false, 1));
+  const ScanStats s2 = insert(again, a, kEye, 2);
+  EXPECT_EQ(s2.free_cells, s1.free_cells);
+  EXPECT_EQ(s2.occupied_cells, s1.occupied_cells);
+  EXPECT_EQ(again.leaf_count(), first.leaf_count());
+  const MapComparison c = OccupancyMap::compare(first, again);
+  EXPECT_EQ(c.same_state(), c.known_cells());
+  EXPECT_EQ(c.known_cells(), s1.free_cells + s1.occupied_cells);
+}
+
 TEST(MappingScan, MaxRangeCutsRaysWithoutAHit) {
   MapParams p;
   p.max_range = 0.5;

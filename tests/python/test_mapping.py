@@ -66,6 +66,9 @@ def test_fast_path_agrees_with_octomap_on_a_simulated_kinect_frame(press_frame):
     assert c.agreement >= 0.995, c.counts
     # The occupied cells are the end cells in both maps.
     assert c.counts[2, 2] == stats.occupied_cells and c.counts[2, :2].sum() + c.counts[:2, 2].sum() == 0
+    # The backward walks stay on OctoMap's ray lines (their fixed-point DDA can part from
+    # OctoMap's float walk only on exact ties): hardly a cell is free that OctoMap left unknown.
+    assert c.counts[0, 1] <= 1e-4 * c.known_cells, c.counts
     exact = OccupancyMap(MapParams(early_stop=0))
     exact.insert_scan(points, eye)
     assert OccupancyMap.compare(reference, exact).agreement == 1.0
@@ -181,6 +184,7 @@ def test_fast_path_agrees_with_octomap_on_the_real_kinect_frame():
     assert c.known_cells > 1_000_000
     assert c.agreement >= 0.995, c.counts
     assert c.counts[2, 2] == stats.occupied_cells and c.counts[2, :2].sum() + c.counts[:2, 2].sum() == 0
+    assert c.counts[0, 1] <= 1e-4 * c.known_cells, c.counts  # on OctoMap's ray lines
 
 
 def test_table_frame_puts_the_table_at_z0_under_the_sensor():
