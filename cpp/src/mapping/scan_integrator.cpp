@@ -73,7 +73,7 @@ class KeyBox {
   }
 
   // Frees the bitmaps when they exceed kKeepWords words (a box far larger than a Kinect
-  // frame's at 5 mm), so that a thread keeps at most a few MiB between frames.
+  // frame's at 5 mm), so that a thread keeps at most 16 MiB between frames.
   void release_if_large() {
     if (free_.capacity() > kKeepWords) {
       std::vector<std::uint64_t>().swap(free_);
@@ -84,10 +84,6 @@ class KeyBox {
   // The bitmaps are laid out in bricks: a ray stays several cells in one word and the
   // words of neighbouring bricks share cache lines.
   std::uint64_t* brick_bits() { return free_.data(); }
-  const std::uint8_t* morton_table() const { return table_.data(); }
-  int nbx() const { return nb_[0]; }
-  int nby() const { return nb_[1]; }
-  int nbz() const { return nb_[2]; }
   // Address table of axis d, indexed by the local coordinate (-1 and 4 nb_[d] are guards).
   const std::uint64_t* address(int d) const { return address_[std::size_t(d)].data() + 1; }
   // The step entry for a walk at local coordinate c of axis d moving by `step` (-1, 0, 1);
@@ -108,12 +104,6 @@ class KeyBox {
     const int x = int(k[0]) - lo_[0], y = int(k[1]) - lo_[1], z = int(k[2]) - lo_[2];
     word = (std::size_t(z >> 2) * nb_[1] + std::size_t(y >> 2)) * nb_[0] + std::size_t(x >> 2);
     bit = table_[(x & 3) | ((y & 3) << 2) | ((z & 3) << 4)];
-  }
-  inline void set_free(const octomap::OcTreeKey& k) {
-    std::size_t w;
-    int b;
-    locate(k, w, b);
-    free_[w] |= std::uint64_t(1) << b;
   }
   // Returns whether the bit was newly set.
   inline bool set_occupied(const octomap::OcTreeKey& k) {

@@ -6,10 +6,12 @@
 // This does the same update with two changes of data structure, not of model:
 //  1. the free and occupied key sets are bitmaps over the frame's key bounding box, laid out
 //     in 4x4x4 bricks with Morton order inside each 64-bit word, so that a 2x2x2 octant is
-//     one byte and a 4x4x4 one a word. Ray keys: OctoMap's computeRayKeys DDA, branch-free;
-//     the outline rays of an organized frame in full, every other ray from its end point
-//     back toward the camera until it meets a run of cells already marked (near the camera
-//     a frame's rays are far denser than the cells, so each ray adds only its last cells);
+//     one byte and a 4x4x4 one a word. Ray keys: OctoMap's computeRayKeys DDA, a walk
+//     moving one cell address by per-axis step tables; the outline rays of an organized
+//     frame in full (computeRayKeys' arithmetic), every other ray from its end point back
+//     toward the camera (the same DDA in fixed point) until it meets a run of cells already
+//     marked (near the camera a frame's rays are far denser than the cells, so each ray
+//     adds only its last cells);
 //  2. one recursive pass writes them into the octree: a cube whose cells all get a miss and
 //     whose node is a leaf (or absent) is updated as one node, which is what OctoMap's
 //     update-then-prune produces cell by cell; elsewhere it descends, and prunes on the way
