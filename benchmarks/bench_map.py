@@ -3,10 +3,11 @@
 Reference in the same run: OctoMap's own ``OcTree::insertPointCloud`` on the same frame
 (``MapParams(insert_method="octomap")``). Printed per frame and method: the median CPU time
 of the process (``time.process_time``: all its threads, so a second thread's work counts)
-and the median wall time, each as ms per frame and as a ratio to OctoMap's, and the
-method's agreement with OctoMap (share of the cells known to either map that are in the
-same state, occupied / free / unknown); then the priors' cost for one object against the
-frame's. The development machine is shared, so wall time moves with its load (printed);
+and the median wall time of ``insert_scan`` into a new map (building and freeing the maps
+are outside the clock, for every method), each as ms per frame and as a ratio to
+OctoMap's, and the method's agreement with OctoMap (share of the cells known to either map
+that are in the same state, occupied / free / unknown); then the priors' cost for one
+object against the frame's. The development machine is shared, so wall time moves with its load (printed);
 CPU time moves less. Frames: a simulated Kinect frame of the coffee-press scene and the
 packaged real Kinect cloud (``pretouch.perception.KINECT_BOX_PCD``, or ``--pcd PATH``;
 camera frame, origin at the PCD viewpoint).
@@ -38,14 +39,22 @@ METHODS = (
 )
 
 
-def timed(fn, repeat: int) -> tuple[float, float]:
-    """Median (CPU, wall) seconds of fn() over `repeat` calls."""
+def timed(make, insert, repeat: int) -> tuple[float, float]:
+    """Median (CPU, wall) seconds of insert(m) over `repeat` new maps m = make().
+
+    The clock covers the insertion only: the maps are built before and freed after all the
+    runs, as for OctoMap's reference. Freeing a frame's tree (~0.4 M nodes: 7 / 13 ms on
+    the two frames) between runs would also leave its chunks in the allocator's free lists,
+    which the next run's first large allocation consolidates; a map that takes frame after
+    frame sees neither."""
+    maps = [make() for _ in range(repeat)]
     cpu, wall = [], []
-    for _ in range(repeat):
+    for m in maps:
         c0, t0 = time.process_time(), time.perf_counter()
-        fn()
+        insert(m)
         cpu.append(time.process_time() - c0)
         wall.append(time.perf_counter() - t0)
+    del maps
     return float(np.median(cpu)), float(np.median(wall))
 
 
@@ -63,7 +72,7 @@ def frame_figures(name: str, points: np.ndarray, origin: np.ndarray, repeat: int
         m = OccupancyMap(MapParams(**kw))
         m.insert_scan(points, origin)
         agreement = OccupancyMap.compare(ref, m).agreement
-        cpu, wall = timed(lambda kw=kw: OccupancyMap(MapParams(**kw)).insert_scan(points, origin), repeat)
+        cpu, wall = timed(lambda kw=kw: OccupancyMap(MapParams(**kw)), lambda m: m.insert_scan(points, origin), repeat)
         print(f"  {label:42s} {cpu * 1e3:8.1f} {ref_cpu / cpu:9.1f} {wall * 1e3:8.1f} {ref_wall / wall:9.1f}"
               f"  {agreement * 100:.3f} %")
         out[label] = (cpu, wall, agreement)
