@@ -23,7 +23,7 @@ import numpy as np
 from .. import _checks
 from ..mapping.probe import ProbeReadings, probe_readings
 from ..world import KinectCamera, SeashellSensor, approach, grasp as world_grasp, move_to
-from ..world.sensors import PipeAudioModel
+from ..world.sensors import SENSING_RANGE, PipeAudioModel
 
 __all__ = ["DepthCapture", "ProbeResult", "GraspOutcome", "Robot", "SimulatedRobot", "derive_seed",
            "tabulated_cavity_distance"]
@@ -171,10 +171,18 @@ class SimulatedRobot:
         behind the contact area, so 0.1 m goes as far past it).
     sensor_model : callable, optional
         The seashell reading model (:class:`pretouch.world.SeashellSensor`'s ``model``).
+    sensing_range : float or None
+        The probes' range gate [m] (:func:`pretouch.world.approach`'s ``sensing_range``,
+        :data:`pretouch.world.sensors.SENSING_RANGE`, 10 mm): the seashell sensor is
+        simulated only from the reading before the pipe first comes within it of a
+        surface, and the readings before are the free-space readings they stand for (not
+        detected, at their poses: the map gets the same misses, docs/decisions.md S1).
+        None: every reading simulated, as before the gate.
     """
 
     def __init__(self, scene, target: int = 0, seed: int = 0, camera: KinectCamera | None = None,
-                 sensor: str = "thesis", probe_length: float = 0.1, sensor_model=None) -> None:
+                 sensor: str = "thesis", probe_length: float = 0.1, sensor_model=None,
+                 sensing_range: float | None = SENSING_RANGE) -> None:
         if not 0 <= int(target) < len(scene.objects):
             raise ValueError(f"target must index scene.objects (0..{len(scene.objects) - 1}), got {target!r}")
         if sensor not in ("thesis", "deployed"):
@@ -186,6 +194,7 @@ class SimulatedRobot:
         self.sensor = sensor
         self.sensor_model = sensor_model
         self.probe_length = _checks.positive_float("probe_length", probe_length)
+        self.sensing_range = None if sensing_range is None else _checks.positive_float("sensing_range", sensing_range)
         self.world = scene.build_world()
         self.reach = {"shoulder": tuple(float(v) for v in scene.shoulder)}
         self._captures = 0
@@ -211,11 +220,13 @@ class SimulatedRobot:
         shell = SeashellSensor.preset(self.sensor, left=bool(left), **kwargs)
         motion = approach(self.world, wrist, np.asarray(direction, float), max_distance=length,
                           opening=opening, sensors=[shell], stop_on=("seashell",),
-                          seed=derive_seed(self.seed, 1, k))
+                          seed=derive_seed(self.seed, 1, k), sensing_range=self.sensing_range)
         # The readings' distances through the fingertip cavity the readings came from
-        # (pretouch.mapping.probe.cavity_distance's conversion, tabulated for speed).
+        # (pretouch.mapping.probe.cavity_distance's conversion, tabulated for speed); with
+        # the gate, the skipped readings come back as free-space ones for the map's misses.
         readings = probe_readings(motion, self.world, opening=opening, left=bool(left),
-                                  distance_model=tabulated_cavity_distance())
+                                  distance_model=tabulated_cavity_distance(),
+                                  reading_period=None if self.sensing_range is None else 1.0 / shell.rate)
         return ProbeResult(readings, motion.stop_reason, motion.travel)
 
     def execute(self, grasp) -> GraspOutcome:

@@ -27,7 +27,8 @@ __all__ = ["ProbeReadings", "cavity_distance", "insert_probe", "pipe_distance", 
 class ProbeReadings:
     """Per reading k: ``origins`` (K, 3) [m], ``axes`` (K, 3) unit, ``detected`` (K,) bool,
     ``distances`` (K,) [m] (inf where the model gives none), ``time`` (K,) [s],
-    ``frequency`` (K,) [Hz]."""
+    ``frequency`` (K,) [Hz] (NaN for a free-space reading that was not simulated, see
+    :func:`probe_readings`' ``reading_period``)."""
 
     origins: np.ndarray
     axes: np.ndarray
@@ -77,7 +78,7 @@ def cavity_distance(model: PipeAudioModel | None = None, obstacle_radius: float 
 
 
 def probe_readings(motion, world, opening: float | None = None, left: bool = True, gripper=None,
-                   distance_model: Callable | None = None) -> ProbeReadings:
+                   distance_model: Callable | None = None, reading_period: float | None = None) -> ProbeReadings:
     """Pipe poses, detections and distances of a motion's seashell readings.
 
     Parameters
@@ -92,6 +93,13 @@ def probe_readings(motion, world, opening: float | None = None, left: bool = Tru
     gripper : Gripper, optional
     distance_model : callable, optional
         Frequency [Hz] -> distance [m]; :func:`cavity_distance` by default.
+    reading_period : float, optional
+        The sensor's reading period [s] (1 / its rate), for a motion whose seashell log
+        starts late (:func:`pretouch.world.approach`'s ``sensing_range``): the readings the
+        log skipped, at ``reading_period``, 2 ``reading_period``, ... before its first
+        reading and up to the motion's stop, come first, as the free-space readings they
+        stand for (docs/decisions.md S1): not detected, distance inf, frequency NaN (not
+        simulated), at their poses on the path. None: the log's readings only.
 
     Returns
     -------
@@ -100,19 +108,37 @@ def probe_readings(motion, world, opening: float | None = None, left: bool = Tru
     if "seashell" not in motion.logs:
         raise ValueError("motion must have a 'seashell' log (approach with a SeashellSensor)")
     log = motion.logs["seashell"]
-    t = np.asarray(log["time"], float)
-    wrists = np.asarray(motion.wrist, float)
-    origins, axes = np.empty((len(t), 3)), np.empty((len(t), 3))
-    for k, tk in enumerate(t):
-        wrist = wrists[0].copy()
-        for d in range(3):  # a straight motion: translation interpolated, orientation fixed
-            wrist[d, 3] = np.interp(tk, motion.time, wrists[:, d, 3])
-        op = float(np.interp(tk, motion.time, motion.opening)) if opening is None else opening
-        g = seashell_geometry(world, wrist, op, left=left, gripper=gripper)
-        origins[k], axes[k] = g.origin, g.direction
+    t_log = np.asarray(log["time"], float)
     freq = np.asarray(log["frequency"], float)
-    dist = (distance_model or cavity_distance())(freq)
-    return ProbeReadings(origins, axes, np.asarray(log["detected"], bool), np.asarray(dist, float), t, freq)
+    detected = np.asarray(log["detected"], bool)
+    dist = np.asarray((distance_model or cavity_distance())(freq), float)
+    if reading_period is not None:
+        period = float(reading_period)
+        if not (math.isfinite(period) and period > 0):
+            raise ValueError(f"reading_period must be > 0 s, got {reading_period!r}")
+        # The whole path's grid k * period (k >= 1) before the log's first reading (a
+        # reading of that grid, within rounding) and not past the stop.
+        last = (round(t_log[0] / period) - 1) if t_log.size else \
+            int(math.floor(float(motion.stop_time) / period + 1e-9))
+        t_fill = np.arange(1, max(last, 0) + 1) * period
+        t_fill = t_fill[t_fill <= float(motion.stop_time) + 1e-12]
+        if t_fill.size:
+            t_log = np.concatenate([t_fill, t_log])
+            freq = np.concatenate([np.full(t_fill.size, np.nan), freq])
+            detected = np.concatenate([np.zeros(t_fill.size, bool), detected])
+            dist = np.concatenate([np.full(t_fill.size, np.inf), dist])
+    wrists = np.asarray(motion.wrist, float)
+    # A straight motion: translation interpolated, orientation fixed.
+    position = np.column_stack([np.interp(t_log, motion.time, wrists[:, d, 3]) for d in range(3)]) \
+        if t_log.size else np.empty((0, 3))
+    ops = np.interp(t_log, motion.time, motion.opening) if opening is None else np.full(t_log.size, float(opening))
+    origins, axes = np.empty((len(t_log), 3)), np.empty((len(t_log), 3))
+    wrist = wrists[0].copy()
+    for k in range(len(t_log)):
+        wrist[:3, 3] = position[k]
+        g = seashell_geometry(world, wrist, float(ops[k]), left=left, gripper=gripper)
+        origins[k], axes[k] = g.origin, g.direction
+    return ProbeReadings(origins, axes, detected, dist, t_log, freq)
 
 
 def insert_probe(occupancy_map, readings: ProbeReadings):

@@ -1,0 +1,106 @@
+"""The framework trial's speed-ups give the same answers: the range-gated probe of
+SimulatedRobot (docs/decisions.md S1) and the audio path's bit-for-bit shortcuts."""
+
+import os
+import tempfile
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from pretouch.framework import SimulatedRobot
+from pretouch.framework.robot import derive_seed, tabulated_cavity_distance
+from pretouch.mapping import MapParams, OccupancyMap
+from pretouch.mapping.probe import insert_probe, probe_readings
+from pretouch.world import SeashellSensor, approach, grasp_pose, parse_scene
+from pretouch.world.sensors import SENSING_RANGE
+
+# A 6 cm plastic box; the left fingertip's pipe 25 mm from its +y face (y = 0.03 m),
+# moving -y: the gate skips the first 15 mm (75 readings of 0.2 mm).
+SCENE = parse_scene({"objects": [{"kind": "box", "size": [0.06, 0.06, 0.1], "material": "plastic",
+                                  "position": [0.0, 0.0]}]})
+WRIST = grasp_pose([-0.012, 0.03 + 0.025 - 0.045, 0.80], [1, 0, 0], [0, 1, 0])
+DIRECTION = np.array([0.0, -1.0, 0.0])
+OPENING, LENGTH = 0.09, 0.03
+
+
+def _probe(seed, sensing_range=SENSING_RANGE):
+    robot = SimulatedRobot(SCENE, seed=seed, sensing_range=sensing_range)
+    return robot.probe(WRIST, DIRECTION, True, OPENING, max_distance=LENGTH)
+
+
+def _map_bytes(readings):
+    m = OccupancyMap(MapParams())
+    insert_probe(m, readings)
+    fd, path = tempfile.mkstemp(suffix=".ot")
+    os.close(fd)
+    try:
+        m.write_full(path)
+        with open(path, "rb") as f:
+            return f.read()
+    finally:
+        os.remove(path)
+
+
+def test_gate_off_reproduces_the_ungated_readings_exactly():
+    got = _probe(2, sensing_range=None)
+    # What SimulatedRobot.probe computed before the gate: the whole path's readings.
+    world = SCENE.build_world()
+    motion = approach(world, WRIST, DIRECTION, max_distance=LENGTH, opening=OPENING,
+                      sensors=[SeashellSensor.preset("thesis", left=True)], stop_on=("seashell",),
+                      seed=derive_seed(2, 1, 0))
+    want = probe_readings(motion, world, opening=OPENING, left=True, distance_model=tabulated_cavity_distance())
+    assert got.stop_reason == motion.stop_reason == "seashell" and got.travel == motion.travel
+    for name in ("origins", "axes", "detected", "distances", "time", "frequency"):
+        np.testing.assert_array_equal(getattr(got.readings, name), getattr(want, name), err_msg=name)
+    assert not np.isnan(got.readings.frequency).any()
+
+
+def test_gated_probe_gives_the_ungated_map_update():
+    # Seed 4: the ungated run detects first at the same reading as the gated one, so the
+    # whole probe's map update must be the same, cell for cell.
+    on, off = _probe(4), _probe(4, sensing_range=None)
+    skipped = np.isnan(on.readings.frequency)
+    k = int(skipped.sum())
+    assert k == 75 and skipped[:k].all() and not skipped[k:].any()
+    # The skipped stretch: the ungated run read free space there (no false positive), at
+    # the same poses and times on the same reading grid.
+    assert not off.readings.detected[:k].any() and not on.readings.detected[:k].any()
+    np.testing.assert_allclose(on.readings.origins[:k], off.readings.origins[:k], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(on.readings.axes[:k], off.readings.axes[:k], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(on.readings.time[:k], off.readings.time[:k], rtol=0, atol=1e-12)
+    assert np.isinf(on.readings.distances[:k]).all()
+    # The gap at the first skipped reading's end is beyond the gate; at the last, within
+    # one reading of it.
+    gap = on.readings.origins[:, 1] - 0.03
+    assert gap[k - 1] > SENSING_RANGE and gap[k] < SENSING_RANGE + 0.5e-3
+    assert on.stop_reason == off.stop_reason == "seashell"
+    assert len(on.readings.detected) == len(off.readings.detected)
+    np.testing.assert_array_equal(on.readings.detected, off.readings.detected)
+    assert _map_bytes(on.readings) == _map_bytes(off.readings)
+
+
+def test_gated_probe_stops_where_the_ungated_one_does_over_seeds():
+    # The gate changes the simulated readings' noise draws (their streams start at the
+    # gate), so the stop is the same in distribution: 12 seeds each, two-sample tests on
+    # the number of readings to the detection (the map's misses before it).
+    n_on, n_off = [], []
+    for seed in range(12):
+        on, off = _probe(seed), _probe(seed, sensing_range=None)
+        assert on.stop_reason == off.stop_reason == "seashell"
+        n_on.append(len(on.readings.detected))
+        n_off.append(len(off.readings.detected))
+    assert stats.mannwhitneyu(n_on, n_off).pvalue > 0.01
+    assert stats.ks_2samp(n_on, n_off).pvalue > 0.01
+    # And the mean stops within three readings (0.6 mm) of each other.
+    assert abs(np.mean(n_on) - np.mean(n_off)) < 3.0
+
+
+def test_bad_gate_parameters_are_refused_by_name():
+    with pytest.raises(ValueError, match="sensing_range"):
+        SimulatedRobot(SCENE, sensing_range=0.0)
+    world = SCENE.build_world()
+    motion = approach(world, WRIST, DIRECTION, max_distance=0.005, opening=OPENING,
+                      sensors=[SeashellSensor.preset("thesis")], seed=0)
+    with pytest.raises(ValueError, match="reading_period"):
+        probe_readings(motion, world, reading_period=0.0)
