@@ -104,3 +104,29 @@ def test_bad_gate_parameters_are_refused_by_name():
                       sensors=[SeashellSensor.preset("thesis")], seed=0)
     with pytest.raises(ValueError, match="reading_period"):
         probe_readings(motion, world, reading_period=0.0)
+
+
+def test_shaped_noise_is_the_same_from_a_cached_filter_an_evicted_one_and_another_thread():
+    import threading
+
+    from pretouch._core import sim as core_sim
+
+    # Knots no other test uses: the first call designs the filter, the second reuses it;
+    # eight other filters evict it, so the third designs it again.
+    f, p = [311.0, 937.0, 5003.0], [2e-9, 7e-10, 3e-11]
+    first = core_sim.shaped_noise(f, p, 9000, 44100.0, 17)
+    again = core_sim.shaped_noise(f, p, 9000, 44100.0, 17)
+    for i in range(8):
+        core_sim.shaped_noise([100.0 + i, 4000.0], [1e-9, 1e-10], 10, 44100.0, i)
+    evicted = core_sim.shaped_noise(f, p, 9000, 44100.0, 17)
+    box = {}
+    t = threading.Thread(target=lambda: box.setdefault("x", core_sim.shaped_noise(f, p, 9000, 44100.0, 17)))
+    t.start()
+    t.join()
+    for other in (again, evicted, box["x"]):
+        np.testing.assert_array_equal(first, other)
+    # A shorter render is the longer one's start (the filter's state does not leak
+    # from one call into the next).
+    np.testing.assert_array_equal(core_sim.shaped_noise(f, p, 1000, 44100.0, 17), first[:1000])
+    # And it is the noise asked for: a different seed, different samples.
+    assert not np.array_equal(core_sim.shaped_noise(f, p, 9000, 44100.0, 18), first)

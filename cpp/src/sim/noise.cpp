@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
 
 #include "pretouch/common/check.hpp"
 #include "pretouch/common/fftw_planner.hpp"
@@ -216,6 +217,38 @@ std::vector<double> psd_shaping_filter(const std::vector<double>& f, const std::
   return h;
 }
 
+namespace {
+// A shaping filter ready to run: its FIR designed and transformed, its FFTW plans made.
+struct PreparedFilter {
+  std::vector<double> f, p;
+  double fs;
+  std::size_t taps;
+  std::unique_ptr<FftConvolver> conv;
+};
+
+// The convolver of the filter for (f, p, fs, taps), built on first use and kept (per
+// thread, the last 8 filters): a probe renders the same two ambient spectra for each
+// channel, and designing the filter and planning its FFTs (FFTW recomputes its twiddles
+// for every new plan) cost more than rendering a probe's samples. The filter is a pure
+// function of its key, and a convolver after reset() is a new one with the same taps, so
+// the samples are the same bit for bit.
+FftConvolver& prepared_filter(const std::vector<double>& f, const std::vector<double>& p, double fs,
+                              std::size_t taps) {
+  thread_local std::vector<PreparedFilter> cache;
+  for (PreparedFilter& e : cache)
+    if (e.fs == fs && e.taps == taps && e.f == f && e.p == p) {
+      e.conv->reset();
+      return *e.conv;
+    }
+  const std::vector<double> h = psd_shaping_filter(f, p, fs, taps);
+  auto conv = std::make_unique<FftConvolver>(taps, taps);
+  conv->set_taps(h.data(), h.size());
+  if (cache.size() >= 8) cache.erase(cache.begin());
+  cache.push_back(PreparedFilter{f, p, fs, taps, std::move(conv)});
+  return *cache.back().conv;
+}
+}  // namespace
+
 std::vector<double> shaped_noise(const std::vector<double>& f, const std::vector<double>& p,
                                  std::size_t n, double fs, std::uint64_t seed) {
   validate_knots(f, p);
@@ -225,9 +258,7 @@ std::vector<double> shaped_noise(const std::vector<double>& f, const std::vector
   for (std::size_t i = 1; i < f.size(); ++i) finest = std::min(finest, f[i] - f[i - 1]);
   const std::size_t taps = std::min<std::size_t>(
       4096, std::max<std::size_t>(256, next_pow2(static_cast<std::size_t>(std::ceil(4.0 * fs / finest)))));
-  const std::vector<double> h = psd_shaping_filter(f, p, fs, taps);
-  FftConvolver conv(taps, taps);
-  conv.set_taps(h.data(), h.size());
+  FftConvolver& conv = prepared_filter(f, p, fs, taps);
   Rng rng(seed);
   std::vector<double> white(taps), block(taps);
   // Warm up one filter length so that the first output sample is already stationary.
