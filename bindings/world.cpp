@@ -6,7 +6,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "arrays.hpp"
 #include "poses.hpp"
@@ -85,6 +88,27 @@ template <typename T, typename F>
 py::array_t<T> beam_column(const BeamReadings& b, F field) {
   py::array_t<T> a(4);
   for (std::size_t i = 0; i < 4; ++i) a.mutable_data()[i] = static_cast<T>(field(b.beams[i]));
+  return a;
+}
+
+// The seashell geometry at many wrist poses, one column per field (a probe's sweep
+// queries ~500 poses: one call instead of a Python round trip per pose).
+struct SeashellGeometryTrack {
+  std::vector<SeashellGeometry> poses;
+};
+
+template <typename T, typename F>
+py::array_t<T> track_column(const SeashellGeometryTrack& t, F field) {
+  py::array_t<T> a(static_cast<py::ssize_t>(t.poses.size()));
+  for (std::size_t i = 0; i < t.poses.size(); ++i) a.mutable_data()[i] = static_cast<T>(field(t.poses[i]));
+  return a;
+}
+
+template <typename F>
+py::array_t<double> track_vectors(const SeashellGeometryTrack& t, F field) {
+  py::array_t<double> a({static_cast<py::ssize_t>(t.poses.size()), py::ssize_t(3)});
+  for (std::size_t i = 0; i < t.poses.size(); ++i)
+    for (int k = 0; k < 3; ++k) a.mutable_data()[3 * i + k] = field(t.poses[i])(k);
   return a;
 }
 
@@ -557,6 +581,30 @@ and part (n,).)doc")
       .def_readonly("porosity", &SeashellGeometry::porosity)
       .def_property_readonly("hit", &SeashellGeometry::hit);
 
+  py::class_<SeashellGeometryTrack>(m, "SeashellGeometryTrack",
+                                    "SeashellGeometry at N poses, one array of N (origin, direction: (N, 3)) per field.")
+      .def("__len__", [](const SeashellGeometryTrack& t) { return t.poses.size(); })
+      .def_property_readonly("origin", [](const SeashellGeometryTrack& t) {
+        return track_vectors(t, [](const SeashellGeometry& g) { return g.origin; });
+      }, "[m], (N, 3)")
+      .def_property_readonly("direction", [](const SeashellGeometryTrack& t) {
+        return track_vectors(t, [](const SeashellGeometry& g) { return g.direction; });
+      }, "unit, (N, 3)")
+#define PRETOUCH_TRACK_COLUMN(T, field, doc)                                                    \
+  .def_property_readonly(#field, [](const SeashellGeometryTrack& t) {                           \
+    return track_column<T>(t, [](const SeashellGeometry& g) { return g.field; });              \
+  }, doc)
+      PRETOUCH_TRACK_COLUMN(double, distance_mean, "[m]")
+      PRETOUCH_TRACK_COLUMN(double, distance_min, "[m]")
+      PRETOUCH_TRACK_COLUMN(double, distance_center, "[m]")
+      PRETOUCH_TRACK_COLUMN(double, hit_fraction, "")
+      PRETOUCH_TRACK_COLUMN(std::int32_t, object, "")
+      PRETOUCH_TRACK_COLUMN(std::int32_t, part, "")
+      PRETOUCH_TRACK_COLUMN(double, obstacle_radius, "[m], inf: beyond 25 mm")
+      PRETOUCH_TRACK_COLUMN(double, absorption, "")
+      PRETOUCH_TRACK_COLUMN(double, porosity, "");
+#undef PRETOUCH_TRACK_COLUMN
+
   py::class_<BeamReadings>(m, "BeamReadings", "The four IR beams, channels 1-4, each an array of 4.")
       .def_property_readonly("transmission", [](const BeamReadings& b) {
         return beam_column<double>(b, [](const BeamReading& r) { return r.transmission; });
@@ -615,6 +663,33 @@ and part (n,).)doc")
       py::arg("rays_per_ring") = sp.rays_per_ring, py::arg("extent_rings") = sp.extent_rings,
       py::arg("extent_max_radius") = sp.extent_max_radius, py::arg("extent_tolerance") = sp.extent_tolerance,
       py::arg("max_range") = sp.max_range, py::arg("back_offset") = sp.back_offset);
+  m.def(
+      "seashell_geometry_track",
+      [=](const World& w, const Gripper& g, const py::handle& wrists, double opening, bool left, double pipe_radius,
+          int disk_rings, int rays_per_ring, int extent_rings, double extent_max_radius, double extent_tolerance,
+          double max_range, double back_offset) {
+        const SeashellParams p = seashell_params(pipe_radius, disk_rings, rays_per_ring, extent_rings,
+                                                 extent_max_radius, extent_tolerance, max_range, back_offset);
+        DoubleArray a = as_double_array(wrists, "wrists");
+        if (a.ndim() != 3 || a.shape(1) != 4 || a.shape(2) != 4)
+          throw pretouch::InputError("wrists must have shape (N, 4, 4), got shape " + shape_of(a));
+        SeashellGeometryTrack t;
+        t.poses.reserve(static_cast<std::size_t>(a.shape(0)));
+        for (py::ssize_t i = 0; i < a.shape(0); ++i) {
+          Eigen::Matrix4d m4;
+          for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) m4(r, c) = a.at(i, r, c);
+          t.poses.push_back(
+              seashell_geometry(w, g, rigid_pose(m4, "wrists[" + std::to_string(i) + "]"), opening, left, p));
+        }
+        return t;
+      },
+      py::arg("world"), py::arg("gripper"), py::arg("wrists"), py::arg("opening"), py::arg("left"),
+      py::arg("pipe_radius") = sp.pipe_radius, py::arg("disk_rings") = sp.disk_rings,
+      py::arg("rays_per_ring") = sp.rays_per_ring, py::arg("extent_rings") = sp.extent_rings,
+      py::arg("extent_max_radius") = sp.extent_max_radius, py::arg("extent_tolerance") = sp.extent_tolerance,
+      py::arg("max_range") = sp.max_range, py::arg("back_offset") = sp.back_offset,
+      "seashell_geometry at each of the (N, 4, 4) wrist poses (one opening [m]), as a SeashellGeometryTrack.");
   m.def(
       "seashell_geometry_at",
       [=](const World& w, const py::handle& origin, const py::handle& direction, double pipe_radius, int disk_rings,

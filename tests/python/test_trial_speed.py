@@ -130,3 +130,30 @@ def test_shaped_noise_is_the_same_from_a_cached_filter_an_evicted_one_and_anothe
     np.testing.assert_array_equal(core_sim.shaped_noise(f, p, 1000, 44100.0, 17), first[:1000])
     # And it is the noise asked for: a different seed, different samples.
     assert not np.array_equal(core_sim.shaped_noise(f, p, 9000, 44100.0, 18), first)
+
+
+def test_seashell_geometry_track_is_the_pose_by_pose_geometry():
+    from pretouch._core import world as core_world
+
+    world, gripper = SCENE.build_world(), core_world.Gripper()
+    # A sweep from free space onto the face and past it, and a pose facing nothing.
+    wrists = np.repeat(WRIST[None], 40, axis=0)
+    wrists[:, 1, 3] -= np.linspace(0.0, 0.03, 40)
+    wrists[-1, 1, 3] = 1.0
+    track = core_world.seashell_geometry_track(world, gripper, wrists, OPENING, True, disk_rings=3)
+    assert len(track) == 40
+    for i, w in enumerate(wrists):
+        g = core_world.seashell_geometry(world, gripper, w, OPENING, True, disk_rings=3)
+        for name in ("distance_mean", "distance_min", "distance_center", "hit_fraction", "object", "part",
+                     "obstacle_radius", "absorption", "porosity"):
+            assert getattr(track, name)[i] == getattr(g, name) or (
+                np.isinf(getattr(g, name)) and np.isinf(getattr(track, name)[i])), (name, i)
+        np.testing.assert_array_equal(track.origin[i], g.origin)
+        np.testing.assert_array_equal(track.direction[i], g.direction)
+    assert np.isfinite(track.distance_mean[:-1]).any() and np.isinf(track.distance_mean[-1])
+    bad = wrists.copy()
+    bad[3, 0, 0] = 2.0
+    with pytest.raises(ValueError, match=r"wrists\[3\]"):
+        core_world.seashell_geometry_track(world, gripper, bad, OPENING, True)
+    with pytest.raises(ValueError, match="wrists"):
+        core_world.seashell_geometry_track(world, gripper, wrists[0], OPENING, True)

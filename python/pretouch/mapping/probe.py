@@ -17,6 +17,7 @@ from typing import Callable
 
 import numpy as np
 
+from .._core import world as _w
 from ..acoustics import Pipe
 from ..world.sensors import PipeAudioModel, seashell_geometry
 
@@ -132,12 +133,17 @@ def probe_readings(motion, world, opening: float | None = None, left: bool = Tru
     position = np.column_stack([np.interp(t_log, motion.time, wrists[:, d, 3]) for d in range(3)]) \
         if t_log.size else np.empty((0, 3))
     ops = np.interp(t_log, motion.time, motion.opening) if opening is None else np.full(t_log.size, float(opening))
-    origins, axes = np.empty((len(t_log), 3)), np.empty((len(t_log), 3))
-    wrist = wrists[0].copy()
-    for k in range(len(t_log)):
-        wrist[:3, 3] = position[k]
-        g = seashell_geometry(world, wrist, float(ops[k]), left=left, gripper=gripper)
-        origins[k], axes[k] = g.origin, g.direction
+    poses = np.repeat(wrists[:1], len(t_log), axis=0)
+    poses[:, :3, 3] = position
+    if opening is not None:
+        # One opening: every pose in one core call (the same geometry, pose by pose).
+        track = _w.seashell_geometry_track(world, gripper or _w.Gripper(), poses, float(opening), bool(left))
+        origins, axes = np.asarray(track.origin), np.asarray(track.direction)
+    else:
+        origins, axes = np.empty((len(t_log), 3)), np.empty((len(t_log), 3))
+        for k in range(len(t_log)):
+            g = seashell_geometry(world, poses[k], float(ops[k]), left=left, gripper=gripper)
+            origins[k], axes[k] = g.origin, g.direction
     return ProbeReadings(origins, axes, detected, dist, t_log, freq)
 
 

@@ -388,12 +388,18 @@ class SeashellSensor:
         geo = {k: np.empty(tg.size) for k in keys}
         # A path with a batch form (approach's straight line) gives every pose at once.
         batch = getattr(path, "batch", None)
-        poses = batch(tg) if batch is not None else None
-        for j, t in enumerate(tg):
-            wrist, opening = (poses[0][j], poses[1]) if poses is not None else path(t)
-            g = _w.seashell_geometry(world, gripper, wrist, opening, self.left, **self.geometry)
+        if batch is not None:
+            # One core call for the whole sweep: the same geometry, pose by pose.
+            wrists, opening = batch(tg)
+            track = _w.seashell_geometry_track(world, gripper, wrists, opening, self.left, **self.geometry)
             for k in keys:
-                geo[k][j] = getattr(g, k)
+                geo[k][:] = getattr(track, k)
+        else:
+            for j, t in enumerate(tg):
+                wrist, opening = path(t)
+                g = _w.seashell_geometry(world, gripper, wrist, opening, self.left, **self.geometry)
+                for k in keys:
+                    geo[k][j] = getattr(g, k)
         ta = np.arange(n) / fs
         d = geo["distance_mean"]
         finite = np.isfinite(d)
@@ -848,12 +854,24 @@ def _first_within(world, gripper, path, until: float, shell, gaps) -> list:
     """For each gap in ``gaps`` [m]: the first seashell reading time [s] (up to ``until``)
     at which the pipe's mean distance to a surface is at most that gap; None if it never is."""
     found = [None] * len(gaps)
-    for t in np.arange(1, int(math.floor(until * shell.rate + 1e-9)) + 1) / shell.rate:
-        wrist, opening = path(t)
-        d = _w.seashell_geometry(world, gripper, wrist, opening, shell.left, **shell.geometry).distance_mean
+    times = np.arange(1, int(math.floor(until * shell.rate + 1e-9)) + 1) / shell.rate
+    batch = getattr(path, "batch", None)
+    # In chunks of readings (one core call each with a batch path), stopping at the chunk
+    # where every gap is found: the same times as reading by reading.
+    chunk = 64 if batch is not None else 1
+    for lo in range(0, times.size, chunk):
+        ts = times[lo:lo + chunk]
+        if batch is not None:
+            wrists, opening = batch(ts)
+            d = _w.seashell_geometry_track(world, gripper, wrists, opening, shell.left, **shell.geometry).distance_mean
+        else:
+            wrist, opening = path(ts[0])
+            d = [_w.seashell_geometry(world, gripper, wrist, opening, shell.left, **shell.geometry).distance_mean]
         for i, g in enumerate(gaps):
-            if found[i] is None and d <= g:
-                found[i] = float(t)
+            if found[i] is None:
+                hit = np.flatnonzero(np.asarray(d) <= g)
+                if hit.size:
+                    found[i] = float(ts[hit[0]])
         if all(f is not None for f in found):
             break
     return found
