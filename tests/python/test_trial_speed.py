@@ -157,3 +157,23 @@ def test_seashell_geometry_track_is_the_pose_by_pose_geometry():
         core_world.seashell_geometry_track(world, gripper, bad, OPENING, True)
     with pytest.raises(ValueError, match="wrists"):
         core_world.seashell_geometry_track(world, gripper, wrists[0], OPENING, True)
+
+
+def test_chain_cavity_response_is_the_acoustics_transfer_function_bit_for_bit():
+    # The chain evaluates H(f) from per-frequency tables (wall loss, wavenumber, (ka)^2)
+    # built once per grid; on a rigid face it must be acoustics' transfer function, value
+    # for value (the tables copy its arithmetic).
+    from pretouch import sim
+    from pretouch._core import acoustics as core_acoustics
+    from pretouch._core import sim as core_sim
+
+    config = sim.SensorModel()._native()
+    assert config.material.absorption == 0.0
+    freqs = np.concatenate([np.arange(513) * 44100.0 / 1024, [3.3, 9876.5, 21000.0]])
+    for h in (5e-5, 1e-3, 3e-3, 0.01, 0.2, np.inf):
+        got = core_sim.cavity_response(config, freqs, h)
+        want = core_acoustics.transfer_function(config.pipe, freqs, h, config.obstacle_radius,
+                                                config.extra_attenuation)
+        np.testing.assert_array_equal(got, want, err_msg=f"h = {h}")
+    with pytest.raises(ValueError, match="frequencies"):
+        core_sim.cavity_response(config, [-1.0], 3e-3)

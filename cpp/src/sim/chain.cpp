@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
+#include <memory>
+#include <vector>
 
 #include "pretouch/common/check.hpp"
 
@@ -92,31 +95,47 @@ double material_attenuation(const ChainConfig& c, double h) {
 }
 
 namespace {
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
+
 // The acoustics model's H(f) (acoustics::cavity_transfer_function) with the material's
-// effective length and added loss, both computed once per distance rather than once per
-// frequency.
-struct CavityModel {
-  double l_eff, alpha_extra;
-  const acoustics::PipeGeometry* pipe;
-  CavityModel(const ChainConfig& cfg, double h)
-      : l_eff(effective_length(cfg, h)), alpha_extra(material_attenuation(cfg, h)), pipe(&cfg.pipe) {}
-  std::complex<double> operator()(double f) const {
-    const auto [re, im] = acoustics::cavity_transfer_function(*pipe, f, l_eff, alpha_extra);
-    return {re, im};
+// effective length and added loss computed once per distance, and the terms that depend
+// on the frequency alone (wall loss, wavenumber, (ka)^2) once per frequency grid: the
+// chain sets a new response every block of a probing motion, over ~500 bins. The same
+// operations in the same order as cavity_transfer_function, so the same values bit for
+// bit (tests/python/test_trial_speed.py compares it with acoustics.transfer_function).
+struct detail::CavityGrid {
+  std::vector<double> wall, wavenumber, ka2;
+  CavityGrid() = default;
+  CavityGrid(const acoustics::PipeGeometry& pipe, const std::vector<double>& frequencies)
+      : wall(frequencies.size()), wavenumber(frequencies.size()), ka2(frequencies.size()) {
+    for (std::size_t i = 0; i < frequencies.size(); ++i) {
+      require_non_negative("frequencies", frequencies[i]);
+      wall[i] = acoustics::wall_attenuation(pipe, frequencies[i]);
+      // acoustics' wavenumber(): 2 pi f / c; radiation_loss's ka = k a.
+      wavenumber[i] = 2.0 * kPi * frequencies[i] / pipe.speed_of_sound;
+      const double ka = wavenumber[i] * pipe.radius;
+      ka2[i] = ka * ka;
+    }
+  }
+  // H at bin i for effective length l_eff [m] and added loss extra [Np/m].
+  std::complex<double> operator()(std::size_t i, double l_eff, double extra) const {
+    const double alpha = wall[i] + ka2[i] / (4.0 * l_eff) + extra;
+    const double x = wavenumber[i] * l_eff, y = alpha * l_eff;
+    const double re = std::cos(x) * std::cosh(y), im = std::sin(x) * std::sinh(y);
+    const double norm = re * re + im * im;
+    return {re / norm, -im / norm};
   }
 };
-}  // namespace
 
 std::vector<std::complex<double>> cavity_response(const ChainConfig& c,
                                                   const std::vector<double>& frequencies,
                                                   double h) {
   validate(c);
-  const CavityModel model(c, h);
+  const double l_eff = effective_length(c, h), extra = material_attenuation(c, h);
+  const detail::CavityGrid grid(c.pipe, frequencies);
   std::vector<std::complex<double>> out(frequencies.size());
-  for (std::size_t i = 0; i < frequencies.size(); ++i) {
-    require_non_negative("frequencies", frequencies[i]);
-    out[i] = model(frequencies[i]);
-  }
+  for (std::size_t i = 0; i < frequencies.size(); ++i) out[i] = grid(i, l_eff, extra);
   return out;
 }
 
@@ -132,6 +151,7 @@ SignalChain::SignalChain(const ChainConfig& config, std::uint64_t seed)
   frequencies_.resize(nc);
   for (std::size_t k = 0; k < nc; ++k)
     frequencies_[k] = static_cast<double>(k) * config_.sample_rate / static_cast<double>(cavity_.fft_size());
+  grid_ = std::make_unique<detail::CavityGrid>(config_.pipe, frequencies_);
   response_.resize(2 * nc);
   pressure_scratch_.resize(config_.block);
   // White noise of one-sided density D [V/sqrt(Hz)] sampled at fs has variance D^2 fs / 2.
@@ -162,10 +182,10 @@ void SignalChain::update_cavity(double h) {
   if (h == current_distance_ || (std::isfinite(h) && std::isfinite(current_distance_) &&
                                  std::abs(h - current_distance_) < 1e-9))
     return;
-  const CavityModel model(config_, h);
+  const double l_eff = effective_length(config_, h), extra = material_attenuation(config_, h);
   const std::size_t nc = frequencies_.size();
   for (std::size_t k = 0; k < nc; ++k) {
-    const std::complex<double> v = model(frequencies_[k]);
+    const std::complex<double> v = (*grid_)(k, l_eff, extra);
     response_[2 * k] = v.real();
     response_[2 * k + 1] = v.imag();
   }

@@ -109,6 +109,10 @@ std::vector<std::complex<double>> cavity_response(const ChainConfig& config,
                                                   const std::vector<double>& frequencies,
                                                   double distance);
 
+namespace detail {
+struct CavityGrid;  // chain.cpp: the cavity response's per-frequency terms
+}  // namespace detail
+
 /// Streaming signal chain for both channels.
 class SignalChain {
  public:
@@ -155,6 +159,7 @@ class SignalChain {
 
   ChainConfig config_;
   FftConvolver cavity_;
+  std::unique_ptr<detail::CavityGrid> grid_;  // H(f)'s per-frequency terms on the FFT grid
   std::vector<double> frequencies_, response_;
   double current_distance_ = std::numeric_limits<double>::quiet_NaN();
   Channel sensing_, reference_;
