@@ -91,6 +91,15 @@ py::array_t<T> beam_column(const BeamReadings& b, F field) {
   return a;
 }
 
+// A numpy array over a vector's buffer, the vector owned by the array (no copy); `shape`
+// in C order, its product the vector's size.
+template <typename T>
+py::array_t<T> owned_array(std::vector<T>&& v, std::vector<py::ssize_t> shape) {
+  auto* heap = new std::vector<T>(std::move(v));
+  py::capsule owner(heap, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  return py::array_t<T>(std::move(shape), heap->data(), owner);
+}
+
 // The seashell geometry at many wrist poses, one column per field (a probe's sweep
 // queries ~500 poses: one call instead of a Python round trip per pose).
 struct SeashellGeometryTrack {
@@ -372,12 +381,11 @@ and part (n,).)doc")
               f = c.capture(w, p, seed);
             }
             const py::ssize_t h = f.height, wd = f.width;
-            py::array_t<double> pts({h, wd, py::ssize_t(3)});
-            std::copy(f.points.begin(), f.points.end(), pts.mutable_data());
+            // The points and labels are handed over, not copied (7.4 MB and 1.2 MB a frame).
+            py::array_t<double> pts = owned_array(std::move(f.points), {h, wd, py::ssize_t(3)});
             py::array_t<std::uint8_t> st({h, wd});
             for (std::size_t i = 0; i < f.status.size(); ++i) st.mutable_data()[i] = static_cast<std::uint8_t>(f.status[i]);
-            py::array_t<std::int32_t> lb({h, wd});
-            std::copy(f.labels.begin(), f.labels.end(), lb.mutable_data());
+            py::array_t<std::int32_t> lb = owned_array(std::move(f.labels), {h, wd});
             return py::make_tuple(pts, st, lb);
           },
           py::arg("world"), py::arg("pose"), py::arg("seed"));
