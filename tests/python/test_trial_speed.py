@@ -177,3 +177,27 @@ def test_chain_cavity_response_is_the_acoustics_transfer_function_bit_for_bit():
         np.testing.assert_array_equal(got, want, err_msg=f"h = {h}")
     with pytest.raises(ValueError, match="frequencies"):
         core_sim.cavity_response(config, [-1.0], 3e-3)
+
+
+def test_camera_frames_do_not_depend_on_earlier_captures_or_the_thread():
+    # The capture's scratch buffers are kept per thread between frames: a frame after a
+    # smaller camera's, a different scene's and in another thread is the same frame.
+    import threading
+
+    from pretouch.world import KinectCamera
+
+    world, pose = SCENE.build_world(), SCENE.camera_pose()
+    big, small = KinectCamera(), KinectCamera(width=64, height=48, cx=32.0, cy=24.0)
+    first = big.capture(world, pose, seed=5)
+    small.capture(parse_scene({"objects": [{"kind": "paper_box", "position": [0.05, 0.02]}]}).build_world(),
+                  pose, seed=6)
+    again = big.capture(world, pose, seed=5)
+    box = {}
+    t = threading.Thread(target=lambda: box.setdefault("f", big.capture(world, pose, seed=5)))
+    t.start()
+    t.join()
+    for other in (again, box["f"]):
+        np.testing.assert_array_equal(other.points, first.points)
+        np.testing.assert_array_equal(other.status, first.status)
+        np.testing.assert_array_equal(other.labels, first.labels)
+    assert np.isfinite(first.points).any() and (first.labels == 0).any()

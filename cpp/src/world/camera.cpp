@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <vector>
 
 #include "pretouch/common/check.hpp"
 
@@ -59,6 +61,15 @@ double standard_normal(std::uint64_t seed, std::uint64_t index) {
 }
 }  // namespace
 
+namespace {
+struct Scratch {
+  std::vector<float> dirs, targets;
+  std::vector<RawHit> hits;
+  std::vector<std::uint32_t> lit;
+  std::vector<std::uint8_t> blocked;
+};
+}  // namespace
+
 DepthFrame DepthCamera::capture(const World& world, const Eigen::Isometry3d& pose, std::uint64_t seed) const {
   if (!pose.matrix().allFinite()) fail_argument("pose", "finite", "non-finite");
   const Eigen::Matrix3d r = pose.linear();
@@ -76,9 +87,15 @@ DepthFrame DepthCamera::capture(const World& world, const Eigen::Isometry3d& pos
   f.status.assign(n, PixelStatus::NoSurface);
   f.labels.assign(n, kNothing);
 
+  // The frame's scratch (ray directions, hits, the shadow test's batch: ~15 MB at
+  // 640 x 480) is kept per thread from one capture to the next (held while the thread
+  // lives): faulting in fresh pages cost more than a third of a capture. Every element
+  // read is written first, so the frame is the one fresh buffers give.
+  thread_local Scratch scratch;
   // World-frame rays. Rotation keeps length, and each camera ray has z = 1, so the hit
   // distance t along the ray equals the depth z in the camera frame.
-  std::vector<float> dirs(3 * n);
+  std::vector<float>& dirs = scratch.dirs;
+  dirs.resize(3 * n);
   const Eigen::Matrix3f rf = r.cast<float>();
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3f d = rf * Eigen::Map<const Eigen::Vector3f>(&rays_[3 * i]);
@@ -88,7 +105,8 @@ DepthFrame DepthCamera::capture(const World& world, const Eigen::Isometry3d& pos
   }
   const Eigen::Vector3d eye = pose.translation();
   const float origin[3] = {float(eye.x()), float(eye.y()), float(eye.z())};
-  std::vector<RawHit> hits(n);
+  std::vector<RawHit>& hits = scratch.hits;
+  hits.resize(n);
   // Cast a little past max_range: noise may bring a slightly farther surface inside.
   world.cast_batch(origin, dirs.data(), n, float(p.max_range * 1.1), hits.data(), true);
 
@@ -97,8 +115,10 @@ DepthFrame DepthCamera::capture(const World& world, const Eigen::Isometry3d& pos
   const double cos_grazing = std::cos(p.grazing_angle);
   // Pass 1: classify by material and angle; collect the pixels still standing for the
   // projector's shadow test, done in one batch.
-  std::vector<std::uint32_t> lit;
-  std::vector<float> targets;
+  std::vector<std::uint32_t>& lit = scratch.lit;
+  std::vector<float>& targets = scratch.targets;
+  lit.clear();
+  targets.clear();
   lit.reserve(n);
   targets.reserve(3 * n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -138,7 +158,8 @@ DepthFrame DepthCamera::capture(const World& world, const Eigen::Isometry3d& pos
     }
   }
   if (!lit.empty()) {
-    std::vector<std::uint8_t> blocked(lit.size());
+    std::vector<std::uint8_t>& blocked = scratch.blocked;
+    blocked.assign(lit.size(), 0);
     world.occluded_batch(proj, targets.data(), lit.size(), blocked.data());
     for (std::size_t k = 0; k < lit.size(); ++k)
       if (blocked[k]) f.status[lit[k]] = PixelStatus::Shadow;
