@@ -309,14 +309,16 @@ def test_tabulated_cavity_distance_matches_the_bisection():
 
 def test_when_stuck_the_most_stable_reachable_grasp_is_executed():
     """F11: the executed grasp maximises min(s_l, s_r) over the reachable candidates of the
-    last plan; "first" executes the planner's first."""
-    params = FrameworkParams(stability=grasping.stability_params(threshold=0.99), probe_budget=0)
+    last plan; "first" executes the planner's first. F11 alone: F12's hand check, which
+    passes over blocked grasps in that order, is off (tests/python/test_framework_clearance.py)."""
+    params = FrameworkParams(stability=grasping.stability_params(threshold=0.99), probe_budget=0, check_hand=False)
     robot = ScriptedRobot(SCENE)
     trace = run_framework(robot, params)
     assert trace.termination in ("probe_budget", "no_reachable_probe") and len(robot.executed) == 1
     plan = [e for e in trace.events if e["kind"] == "plan"][-1]
     first = ScriptedRobot(SCENE)
-    run_framework(first, FrameworkParams(stability=params.stability, probe_budget=0, stuck_grasp="first"))
+    run_framework(first, FrameworkParams(stability=params.stability, probe_budget=0, stuck_grasp="first",
+                                         check_hand=False))
     # rebuild the last plan's cloud and candidates as the loop saw them
     seen = {}
 

@@ -10,7 +10,9 @@ arm's reach is skipped; the first stable reachable grasp is executed; the first 
 one with a reachable probe is probed (both unstable fingers in the thesis text's
 Algorithm 1, the first in the deployed code) and the planner runs again. A probe starts
 from the planned grasp's hand, opened around the object (docs/decisions.md F9); when
-the loop is stuck, the most certain reachable grasp is executed (F11). Every way a trial
+the loop is stuck, the most certain reachable grasp is executed (F11). Before a grasp is
+executed, its hand's path is tested against the map's occupied cells and a blocked grasp
+is passed over (F12). Every way a trial
 can end is a named ``termination`` in the :class:`~pretouch.framework.trace.Trace`
 (:data:`TERMINATIONS`); no exception of the pipeline escapes :func:`run_framework`.
 """
@@ -27,6 +29,8 @@ from ..mapping import MapParams
 from ..mapping.pipeline import build_map
 from ..mapping.probe import insert_probe
 from ..perception import ShadowParams, TabletopParams, find_table_shadows, segment_tabletop
+from ..world import Gripper
+from .clearance import hand_clearance
 from .observer import Observer, ObserverFailed, box_corners
 from .trace import Trace
 
@@ -92,6 +96,11 @@ class FrameworkParams:
     stuck_grasp : {"first", "most_stable"}
         Which reachable grasp ``execute_when_stuck`` executes: the planner's first, or
         the one with the largest min(s_l, s_r) on the final map (docs/decisions.md F11).
+    check_hand : bool
+        Before executing a grasp, test its hand (the executed opening, the approach from
+        the pregrasp pose and the grasp pose) against the map's occupied cells
+        (:func:`pretouch.framework.clearance.hand_clearance`); a blocked grasp is passed
+        over for the next candidate (docs/decisions.md F12). Framework condition only.
     object_margin : float
         The object's map cells: within this of the x-y box of its points and its table
         shadow [m], above the table's layer of cells.
@@ -117,6 +126,7 @@ class FrameworkParams:
     probe: bool = True
     execute_when_stuck: bool = True
     stuck_grasp: str = "most_stable"
+    check_hand: bool = True
     object_margin: float = 0.02
     merge_radius: float = 0.08
     segmentation: TabletopParams = field(default_factory=TabletopParams)
@@ -135,6 +145,8 @@ class FrameworkParams:
             raise ValueError(f"probe_overshoot must be in [0, 0.5] m, got {self.probe_overshoot!r}")
         if self.stuck_grasp not in ("first", "most_stable"):
             raise ValueError(f"stuck_grasp must be 'first' or 'most_stable', got {self.stuck_grasp!r}")
+        if not isinstance(self.check_hand, (bool, np.bool_)):
+            raise ValueError(f"check_hand must be a bool, got {self.check_hand!r}")
         if self.cloud not in ("map", "kinect"):
             raise ValueError(f"cloud must be 'map' or 'kinect', got {self.cloud!r}")
         if not (np.isfinite(self.object_margin) and 0 <= self.object_margin <= 0.5):
@@ -160,10 +172,12 @@ class FrameworkParams:
                     stability=grasping.stability_params(**grasping.DEPLOYED_STABILITY), probe_all_unstable=False)
         else:
             raise ValueError(f"name must be 'thesis' or 'deployed', got {name!r}")
+        # The no-probe conditions keep the planner's first reachable grasp unchecked: they
+        # are Table 5.1's comparisons as the thesis ran them.
         if condition == "baseline":
-            p = replace(p, cloud="kinect", probe=False)
+            p = replace(p, cloud="kinect", probe=False, check_hand=False)
         elif condition == "map_no_probe":
-            p = replace(p, probe=False)
+            p = replace(p, probe=False, check_hand=False)
         elif condition != "framework":
             raise ValueError(f"condition must be one of {CONDITIONS}, got {condition!r}")
         return p.validate()
@@ -301,6 +315,20 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                     transparency_cells=int(built.transparency.cells) if built.transparency else 0)
     footprint = np.vstack([obj, shadow]) if len(shadow) else obj
     stab_params = params.stability
+    gripper = Gripper()  # the robot's hand, whose boxes the world's collision test uses
+
+    def hand_ok(g) -> bool:
+        """F12: the executed hand's path enters no occupied map cell (always true without
+        a map or with the check off)."""
+        if not params.check_hand or occ_map is None:
+            return True
+        with clock("clearance"):
+            c = hand_clearance(occ_map, g.wrist, min(float(g.opening), gripper.max_opening), table_height, gripper,
+                               params.planner.pregrasp_distance)
+        if not c.clear:
+            trace.event("hand_blocked", round=trace.rounds, occupied=c.occupied, cells=c.cells, grasp=_grasp(g))
+        return c.clear
+
     probes = 0
     blocked: list[np.ndarray] = []  # contact centroids whose probe could not start
     explored: list[np.ndarray] = []  # contact centroids probed already
@@ -346,7 +374,9 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                         left_pad=np.asarray(s.left.pad_centre, float), right_pad=np.asarray(s.right.pad_centre, float),
                         s_l=float(s.left.stability), s_r=float(s.right.stability), stable=bool(s.stable))
             if s.stable:
-                return _execute(robot, g, trace, clock, "stable_grasp")
+                if hand_ok(g):
+                    return _execute(robot, g, trace, clock, "stable_grasp")
+                continue  # a stable grasp whose hand would enter the object: the next candidate
             for c, other in ((s.left, s.right), (s.right, s.left)):
                 if not c.needs_probe or (probed and not params.probe_all_unstable):
                     continue
@@ -358,7 +388,8 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                     continue
                 wrist, direction, opening, backoff, kind = pose
                 if probes >= params.probe_budget:
-                    return _stuck(robot, _fallback(reachable, judge, params), params, trace, clock, "probe_budget")
+                    return _stuck(robot, _fallback(reachable, judge, params, hand_ok), params, trace, clock,
+                                  "probe_budget")
                 with clock("probe"):
                     result = robot.probe(wrist, direction, bool(c.left), opening,
                                          max_distance=backoff + params.probe_overshoot)
@@ -387,7 +418,8 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                 break
             trace.event("skip", round=trace.rounds, rank=rank, reason="no reachable probe")
         if not probed:
-            return _stuck(robot, _fallback(reachable, judge, params), params, trace, clock, "no_reachable_probe")
+            return _stuck(robot, _fallback(reachable, judge, params, hand_ok), params, trace, clock,
+                          "no_reachable_probe")
         trace.rounds += 1
 
 
@@ -437,17 +469,22 @@ def _execute(robot, g, trace: Trace, clock: _Clock, termination: str) -> None:
     trace.finish(termination, "", outcome=out.outcome)
 
 
-def _fallback(reachable, judge, params: FrameworkParams):
+def _fallback(reachable, judge, params: FrameworkParams, hand_ok=lambda g: True):
     """The grasp executed when stuck: the first reachable one, or (``stuck_grasp`` =
     "most_stable") the reachable one whose less certain finger is the most certain,
-    min(s_l, s_r) on the current map (the first of equals)."""
-    if params.stuck_grasp == "first":
-        return reachable[0]
-    scores = []
-    for g in reachable:
-        s = judge.evaluate(g.wrist)
-        scores.append(min(float(s.left.stability), float(s.right.stability)))
-    return reachable[int(np.argmax(scores))]
+    min(s_l, s_r) on the current map (the first of equals); with ``hand_ok`` (F12) the
+    first in that order whose hand is clear, else the first in that order."""
+    order = list(range(len(reachable)))
+    if params.stuck_grasp == "most_stable":
+        scores = []
+        for g in reachable:
+            s = judge.evaluate(g.wrist)
+            scores.append(min(float(s.left.stability), float(s.right.stability)))
+        order.sort(key=lambda i: -scores[i])  # stable: the first of equals stays first
+    for i in order:
+        if hand_ok(reachable[i]):
+            return reachable[i]
+    return reachable[order[0]]
 
 
 def _stuck(robot, g, params: FrameworkParams, trace: Trace, clock: _Clock, termination: str) -> None:

@@ -1,0 +1,126 @@
+"""The hand's path against the map before a grasp is executed (docs/decisions.md F12).
+
+The cluster planner tests its hand model at the grasp pose against the points of its
+object box only, and that box trims outliers (the original planner's rule): on the coffee
+press it drops the knob's top, and high-point grasps over the knob press the palm into
+it. :func:`hand_clearance` tests what the robot will do, as the PR2 pipeline's arm
+planner checked a motion against its collision map: the palm and fingers at the executed
+opening, at every cell-sized step of the approach from the pregrasp pose to the grasp
+pose, against every occupied map cell (p above the map's occupancy threshold) whose
+centre they contain. Unknown cells do not block: the camera-rate insertion leaves free
+space far from surfaces unknown (thousands of the hand's cells at grasps that hold).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..world import Gripper
+
+__all__ = ["Clearance", "hand_cells", "hand_clearance"]
+
+
+@dataclass
+class Clearance:
+    """:func:`hand_clearance`'s answer: ``occupied`` cells (above the table's layer) the
+    hand's path enters, of ``cells`` it enters."""
+
+    occupied: int
+    cells: int
+
+    @property
+    def clear(self) -> bool:
+        """No occupied cell on the path."""
+        return self.occupied == 0
+
+
+def hand_cells(wrist, opening: float, resolution: float, gripper: Gripper | None = None,
+               pregrasp_distance: float = 0.10) -> np.ndarray:
+    """Centres [m] of the map cells (edge ``resolution``, OctoMap's grid: centres at
+    (n + 1/2) res) that contain a point of the hand's boxes, at every step of at most one
+    cell from the pregrasp pose (``pregrasp_distance`` back along the wrist's x) to
+    ``wrist``. A cell counts when its centre lies inside a box (the planner's rule for
+    cloud points).
+
+    Parameters
+    ----------
+    wrist : array_like, shape (4, 4)
+        The grasp's wrist pose (wrist -> world).
+    opening : float
+        Pad separation during the approach [m].
+    resolution : float
+        Cell edge [m], > 0.
+    gripper : Gripper, optional
+        The hand's boxes (``pretouch.world.Gripper()`` by default).
+    pregrasp_distance : float
+        [m], >= 0.
+
+    Returns
+    -------
+    ndarray, shape (N, 3)
+        Distinct cell centres.
+    """
+    w = np.asarray(wrist, float)
+    if w.shape != (4, 4) or not np.all(np.isfinite(w)):
+        raise ValueError(f"wrist must be a finite (4, 4) pose, got shape {w.shape}")
+    if not (np.isfinite(resolution) and resolution > 0):
+        raise ValueError(f"resolution must be > 0 m, got {resolution!r}")
+    if not (np.isfinite(pregrasp_distance) and pregrasp_distance >= 0):
+        raise ValueError(f"pregrasp_distance must be >= 0 m, got {pregrasp_distance!r}")
+    gripper = gripper or Gripper()
+    steps = max(1, int(np.ceil(pregrasp_distance / resolution)))
+    keys = []
+    for back in np.linspace(pregrasp_distance, 0.0, steps + 1):
+        pose = w.copy()
+        pose[:3, 3] -= back * w[:3, 0]
+        for _, box, half in gripper.boxes(pose, opening):
+            box, half = np.asarray(box, float), np.asarray(half, float)
+            r, t = box[:3, :3], box[:3, 3]
+            reach = np.abs(r) @ half  # the box's world AABB half extents
+            lo = np.floor((t - reach) / resolution).astype(np.int64)
+            hi = np.floor((t + reach) / resolution).astype(np.int64)
+            axes = [np.arange(lo[d], hi[d] + 1) for d in range(3)]
+            n = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
+            centres = (n + 0.5) * resolution
+            local = (centres - t) @ r
+            keys.append(n[np.all(np.abs(local) <= half, axis=1)])
+    if not keys:
+        return np.empty((0, 3))
+    return (np.unique(np.vstack(keys), axis=0) + 0.5) * resolution
+
+
+def hand_clearance(occupancy_map, wrist, opening: float, table_height: float, gripper: Gripper | None = None,
+                   pregrasp_distance: float = 0.10) -> Clearance:
+    """Whether the approach and the grasp pose of ``wrist`` keep the hand out of the map's
+    occupied cells.
+
+    Parameters
+    ----------
+    occupancy_map : OccupancyMap
+    wrist : array_like, shape (4, 4)
+        The grasp's wrist pose (wrist -> world).
+    opening : float
+        The executed opening [m].
+    table_height : float
+        Cells whose centre lies within 1.5 cells above it are the table's layer, which the
+        fingers may skim [m].
+    gripper : Gripper, optional
+    pregrasp_distance : float
+        [m], >= 0.
+
+    Returns
+    -------
+    Clearance
+    """
+    res = float(occupancy_map.resolution)
+    c = hand_cells(wrist, opening, res, gripper, pregrasp_distance)
+    c = c[c[:, 2] > table_height + 1.5 * res]
+    if not len(c):
+        return Clearance(0, 0)
+    mp = occupancy_map.params
+    # unknown = 0: a cell no update reached does not block (see the module's docstring).
+    p = np.asarray(occupancy_map.probability(c, unknown=0.0), float)
+    occupied = (p > mp.occupancy_threshold) | (mp.threshold_inclusive & (p == mp.occupancy_threshold))
+    return Clearance(int(np.sum(occupied)), int(len(c)))
