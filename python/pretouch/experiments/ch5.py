@@ -55,7 +55,8 @@ def table51_trial(config: dict, seed: int) -> dict:
     """One trial: ``config`` {"object": library kind, "condition": one of CONDITIONS,
     "preset": "thesis" | "deployed", optionally "pretouch_spread": "none" | "deployed_rays"
     (the map's pretouch model, overriding the preset's), "threshold" (s_t, overriding
-    the preset's) and "check_hand" (docs/decisions.md F12, overriding the preset's)};
+    the preset's), "check_hand" and "exclude_other_objects" (docs/decisions.md F12, F13,
+    overriding the preset's)};
     the result row (scalars)."""
     kind, condition = config["object"], config["condition"]
     preset = config.get("preset", "thesis")
@@ -66,8 +67,9 @@ def table51_trial(config: dict, seed: int) -> dict:
         params.map.pretouch_spread = config["pretouch_spread"]
     if config.get("threshold") is not None:  # the s_t sweep
         params.stability = grasping.stability_params(params.stability, threshold=float(config["threshold"]))
-    if config.get("check_hand") is not None:  # F12 on or off, for before / after comparisons
-        params.check_hand = bool(config["check_hand"])
+    for flag in ("check_hand", "exclude_other_objects"):  # F12, F13 on or off, for before / after comparisons
+        if config.get(flag) is not None:
+            setattr(params, flag, bool(config[flag]))
     trace = run_framework(robot, params)
     e = scene.objects[0]
     return {"x": round(e.x, 5), "y": round(e.y, 5), "yaw_deg": round(e.yaw_deg, 3),

@@ -72,13 +72,18 @@ def _true_object(scene, centroid_xy) -> int:
 
 def library_trial(config: dict, seed: int) -> dict:
     """One trial: ``config`` {"object": library kind, "scene": "alone" | "clutter",
-    "condition": "baseline" | "framework", "preset": "thesis" | "deployed"}; the row."""
+    "condition": "baseline" | "framework", "preset": "thesis" | "deployed", optionally
+    "check_hand" and "exclude_other_objects" (docs/decisions.md F12, F13, overriding the
+    preset's)}; the row."""
     kind, where, condition = config["object"], config["scene"], config["condition"]
     preset = config.get("preset", "thesis")
     if where not in SCENES:
         raise ValueError(f"scene must be one of {SCENES}, got {where!r}")
     scene = trial_scene(kind, seed) if where == "alone" else clutter_scene(kind, seed)
     params = FrameworkParams.preset(preset, condition)
+    for flag in ("check_hand", "exclude_other_objects"):  # F12, F13 on or off, for before / after comparisons
+        if config.get(flag) is not None:
+            setattr(params, flag, bool(config[flag]))
     target = scene.objects[0]
     if where == "clutter":
         params.target_point = (float(target.x), float(target.y))

@@ -104,6 +104,11 @@ class FrameworkParams:
     object_margin : float
         The object's map cells: within this of the x-y box of its points and its table
         shadow [m], above the table's layer of cells.
+    exclude_other_objects : bool
+        Of those cells, drop the ones whose x-y lies nearer another object's points than
+        the object's (docs/decisions.md F13; another object: a cluster with no point within
+        ``object_margin`` of the x-y box of the object's points): the table shadows of
+        neighbours join the object's, and the box then spans them.
     merge_radius : float
         Clusters whose centroids lie within this (x-y) of the largest one's are parts of
         the same object [m].
@@ -128,6 +133,7 @@ class FrameworkParams:
     stuck_grasp: str = "most_stable"
     check_hand: bool = True
     object_margin: float = 0.02
+    exclude_other_objects: bool = True
     merge_radius: float = 0.08
     segmentation: TabletopParams = field(default_factory=TabletopParams)
     shadows: ShadowParams = field(default_factory=ShadowParams)
@@ -145,6 +151,8 @@ class FrameworkParams:
             raise ValueError(f"probe_overshoot must be in [0, 0.5] m, got {self.probe_overshoot!r}")
         if self.stuck_grasp not in ("first", "most_stable"):
             raise ValueError(f"stuck_grasp must be 'first' or 'most_stable', got {self.stuck_grasp!r}")
+        if not isinstance(self.exclude_other_objects, (bool, np.bool_)):
+            raise ValueError(f"exclude_other_objects must be a bool, got {self.exclude_other_objects!r}")
         if not isinstance(self.check_hand, (bool, np.bool_)):
             raise ValueError(f"check_hand must be a bool, got {self.check_hand!r}")
         if self.cloud not in ("map", "kinect"):
@@ -183,9 +191,12 @@ class FrameworkParams:
         return p.validate()
 
 
-def object_cloud(cloud, table_height: float, footprint: np.ndarray, resolution: float, margin: float):
+def object_cloud(cloud, table_height: float, footprint: np.ndarray, resolution: float, margin: float,
+                 own_points: np.ndarray | None = None, other_points: np.ndarray | None = None):
     """The probabilistic cloud's cells of one object: x-y within ``margin`` of the
-    ``footprint`` points' box [m], centres above the table's layer of cells.
+    ``footprint`` points' box [m], centres above the table's layer of cells; with
+    ``other_points`` (the other clusters' points), only the cells whose x-y lies at least
+    as near ``own_points`` (the object's) as the other clusters (docs/decisions.md F13).
 
     Returns
     -------
@@ -195,6 +206,13 @@ def object_cloud(cloud, table_height: float, footprint: np.ndarray, resolution: 
     lo = footprint[:, :2].min(axis=0) - margin
     hi = footprint[:, :2].max(axis=0) + margin
     keep = np.all((c[:, :2] >= lo) & (c[:, :2] <= hi), axis=1) & (c[:, 2] > table_height + 1.5 * resolution)
+    if other_points is not None and len(other_points) and own_points is not None and len(own_points) and keep.any():
+        from scipy.spatial import cKDTree
+
+        idx = np.flatnonzero(keep)
+        d_own, _ = cKDTree(np.asarray(own_points, float)[:, :2]).query(c[idx, :2])
+        d_other, _ = cKDTree(np.asarray(other_points, float)[:, :2]).query(c[idx, :2])
+        keep[idx[d_other < d_own]] = False
     return c[keep], p[keep]
 
 
@@ -293,6 +311,13 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
     members = [i for i, o in enumerate(seg.objects)
                if np.linalg.norm(np.asarray(o.centroid, float)[:2] - c0[:2]) <= params.merge_radius]
     obj = np.vstack([np.asarray(seg.objects[i].points, float).reshape(-1, 3) for i in members])
+    # F13: other objects are the clusters with no point within object_margin of the x-y box
+    # of the object's points (an unmerged part of the object overlaps that box).
+    lo, hi = obj[:, :2].min(axis=0) - params.object_margin, obj[:, :2].max(axis=0) + params.object_margin
+    others = [p for p in (np.asarray(o.points, float).reshape(-1, 3) for i, o in enumerate(seg.objects)
+                          if i not in members)
+              if not np.any(np.all((p[:, :2] >= lo) & (p[:, :2] <= hi), axis=1))]
+    others = np.vstack(others) if (others and params.exclude_other_objects) else None
     with clock("shadows"):
         sh = find_table_shadows(frame.points, seg, params.shadows)
     k_sh = sorted({int(sh.object_shadow[i]) for i in members if i < len(sh.object_shadow)} - {-1})
@@ -336,7 +361,7 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
         if occ_map is not None:
             with clock("cloud"):
                 points, probs = object_cloud(occ_map.probabilistic_cloud(), table_height, footprint,
-                                             occ_map.resolution, params.object_margin)
+                                             occ_map.resolution, params.object_margin, obj, others)
             weights = probs
         else:
             points, probs, weights = obj, np.ones(len(obj)), None
