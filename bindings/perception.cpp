@@ -292,6 +292,19 @@ void pybind_perception(py::module_& m) {
       },
       py::arg("cloud"), py::arg("params") = TabletopParams{}, py::arg("sensor_origin") = py::none(),
       py::arg("seed") = 0);
+  // The reference path, for the equivalence tests and benchmarks/bench_segment.py:
+  // segment_tabletop with PCL's EuclideanClusterExtraction instead of the grid.
+  m.def(
+      "_segment_tabletop_pcl_clustering",
+      [](const py::handle& cloud_obj, const TabletopParams& params, const py::handle& origin, std::uint64_t seed) {
+        const Cloud cloud = cloud_arg(cloud_obj, "cloud");
+        const std::array<double, 3> o = origin.is_none() ? cloud.sensor_origin : fixed<3>(origin, "sensor_origin");
+        py::gil_scoped_release nogil;
+        return pretouch::perception::detail::segment_tabletop(cloud, params, o, seed,
+                                                             pretouch::perception::detail::Clustering::pcl);
+      },
+      py::arg("cloud"), py::arg("params") = TabletopParams{}, py::arg("sensor_origin") = py::none(),
+      py::arg("seed") = 0);
 
   const ShadowParams sp;
   py::class_<ShadowParams>(m, "ShadowParams", "Parameters of find_table_shadows (C++ defaults).")

@@ -4,13 +4,18 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <random>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "perception_fixtures.hpp"
 #include "pretouch/common/errors.hpp"
+#include "pretouch/perception/cloud_io.hpp"
 #include "pretouch/perception/tabletop.hpp"
 
 using namespace pretouch::perception;
@@ -150,4 +155,138 @@ TEST(Tabletop, DeployedBaseFramePresetCropsToItsLimits) {
       segment_tabletop(unorganized(s.xyz), TabletopParams::preset("deployed_base_frame"), base_sensor);
   ASSERT_EQ(cropped.objects.size(), 1u) << cropped.reason;
   EXPECT_NEAR(cropped.objects[0].centroid[0], 0.6, 0.01);
+}
+
+// The grid Euclidean clustering (the default) against PCL's EuclideanClusterExtraction,
+// which detail::Clustering::pcl runs unchanged: the same clusters, in the same order.
+namespace {
+
+using detail::Clustering;
+
+// n points in `blobs` Gaussian blobs (sigma [m]) inside a box of side `span` [m], floats.
+std::vector<float> blob_cloud(std::size_t n, int blobs, double sigma, double span, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> where(0.0, span);
+  std::normal_distribution<double> noise(0.0, sigma);
+  std::vector<std::array<double, 3>> centres(static_cast<std::size_t>(blobs));
+  for (auto& c : centres) c = {where(rng), where(rng), where(rng)};
+  std::vector<float> xyz;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& c = centres[i % centres.size()];
+    for (int a = 0; a < 3; ++a) xyz.push_back(static_cast<float>(c[static_cast<std::size_t>(a)] + noise(rng)));
+  }
+  return xyz;
+}
+
+void expect_same_clusters(const std::vector<float>& xyz, const std::vector<int>& idx, double tol, int min_size,
+                          int max_size) {
+  const auto ours = detail::euclidean_clusters(xyz, idx, tol, min_size, max_size, Clustering::grid);
+  const auto pcl = detail::euclidean_clusters(xyz, idx, tol, min_size, max_size, Clustering::pcl);
+  ASSERT_EQ(ours.size(), pcl.size()) << "tolerance " << tol;
+  for (std::size_t c = 0; c < ours.size(); ++c) EXPECT_EQ(ours[c], pcl[c]) << "cluster " << c << ", tolerance " << tol;
+}
+
+Cloud scene_cloud(std::uint64_t seed, int boxes) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> pos(-0.3, 0.4), size(0.03, 0.12), height(0.04, 0.3);
+  std::vector<Box> bs;
+  for (int k = 0; k < boxes; ++k) bs.push_back({pos(rng), pos(rng) - 0.05, size(rng), size(rng), height(rng)});
+  Scene s;
+  add_table(s.xyz, s.label, -0.4, 0.6, -0.4, 0.4, 0.005, 0.002, rng, bs);
+  for (int k = 0; k < boxes; ++k) add_box(s.xyz, s.label, bs[static_cast<std::size_t>(k)], k, 0.003);
+  return unorganized(s.xyz);
+}
+
+void expect_same_segmentation(const TabletopResult& a, const TabletopResult& b) {
+  ASSERT_EQ(a.has_table, b.has_table);
+  EXPECT_EQ(a.reason, b.reason);
+  EXPECT_EQ(a.table.coefficients, b.table.coefficients);
+  EXPECT_EQ(a.table.ransac_inliers, b.table.ransac_inliers);
+  EXPECT_EQ(a.table.hull, b.table.hull);
+  EXPECT_EQ(a.table.inliers, b.table.inliers);
+  ASSERT_EQ(a.objects.size(), b.objects.size());
+  for (std::size_t k = 0; k < a.objects.size(); ++k) {
+    EXPECT_EQ(a.objects[k].indices, b.objects[k].indices) << "object " << k;
+    EXPECT_EQ(a.objects[k].centroid, b.objects[k].centroid) << "object " << k;
+  }
+}
+
+}  // namespace
+
+TEST(GridClusters, SameClustersAsPclOnRandomClouds) {
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    // Blobs that touch at some tolerances and not at others, and sparse uniform noise.
+    const auto xyz = blob_cloud(4000, 12, 0.01 * static_cast<double>(seed), 0.5, seed);
+    std::vector<int> all(xyz.size() / 3);
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+    for (double tol : {0.002, 0.007, 0.02, 0.05}) expect_same_clusters(xyz, all, tol, 1, std::numeric_limits<int>::max());
+    // A shuffled subset (PCL's discovery order follows the indices), and the size filters.
+    std::vector<int> some;
+    std::mt19937_64 rng(seed);
+    for (int i : all)
+      if (rng() % 3 != 0) some.push_back(i);
+    std::shuffle(some.begin(), some.end(), rng);
+    expect_same_clusters(xyz, some, 0.01, 5, 200);
+    expect_same_clusters(xyz, some, 0.03, 1, std::numeric_limits<int>::max());
+  }
+}
+
+TEST(GridClusters, PairsAtTheToleranceFollowPclsFloatTest) {
+  // A float lattice of step `tol`: neighbours sit at the tolerance itself, where only the
+  // float rounding of x^2 + y^2 + z^2 against float(tol^2) decides, as in FLANN.
+  for (double tol : {0.01, 0.03, 0.0123, 0.1}) {
+    std::vector<float> xyz;
+    for (int i = 0; i < 9; ++i)
+      for (int j = 0; j < 7; ++j)
+        for (int k = 0; k < 3; ++k)
+          xyz.insert(xyz.end(), {static_cast<float>(0.3 + i * tol), static_cast<float>(-0.2 + j * tol),
+                                 static_cast<float>(0.7 + k * tol)});
+    std::vector<int> all(xyz.size() / 3);
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+    expect_same_clusters(xyz, all, tol, 1, std::numeric_limits<int>::max());
+    // And just off it, both ways.
+    expect_same_clusters(xyz, all, tol * (1 + 1e-7), 1, std::numeric_limits<int>::max());
+    expect_same_clusters(xyz, all, tol * (1 - 1e-7), 1, std::numeric_limits<int>::max());
+  }
+}
+
+TEST(GridClusters, KnownComponentsAndEdgeCases) {
+  // Three points in a row 1 cm apart and one 5 cm away: {0, 1, 2} and {3} at 1.5 cm.
+  const std::vector<float> xyz = {0, 0, 0, 0.01f, 0, 0, 0.02f, 0, 0, 0.07f, 0, 0};
+  const auto c = detail::euclidean_clusters(xyz, {3, 2, 1, 0}, 0.015, 1, 100);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[0], (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(c[1], (std::vector<int>{3}));
+  EXPECT_TRUE(detail::euclidean_clusters(xyz, {}, 0.015, 1, 100).empty());
+  EXPECT_EQ(detail::euclidean_clusters(xyz, {0, 1, 2, 3}, 0.015, 2, 100).size(), 1u);
+  // A tolerance so small that the grid would need more than 2^21 cells on an axis: PCL's
+  // path answers, the same clusters.
+  const auto wide = blob_cloud(500, 3, 0.3, 2.0, 9);
+  std::vector<int> all(wide.size() / 3);
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  expect_same_clusters(wide, all, 1e-7, 1, std::numeric_limits<int>::max());
+  EXPECT_THROW(detail::euclidean_clusters(xyz, {0, 4}, 0.015, 1, 100), pretouch::InputError);
+  EXPECT_THROW(detail::euclidean_clusters(xyz, {0}, 0.0, 1, 100), pretouch::InputError);
+  EXPECT_THROW(detail::euclidean_clusters({0.0f, 1.0f}, {0}, 0.01, 1, 100), pretouch::InputError);
+}
+
+TEST(GridClusters, SegmentationIdenticalToPclsClusteringOnScenes) {
+  // Synthetic cluttered scenes (both clusterings: the table's patch and the objects).
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const Cloud c = scene_cloud(seed, 4 + static_cast<int>(seed));
+    const auto a = detail::segment_tabletop(c, {}, kSensor, seed, Clustering::grid);
+    const auto b = detail::segment_tabletop(c, {}, kSensor, seed, Clustering::pcl);
+    ASSERT_TRUE(a.has_table);
+    EXPECT_GE(a.objects.size(), 2u);
+    expect_same_segmentation(a, b);
+  }
+  // The real Kinect frame shipped with the package.
+  const Cloud real = load_pcd(std::string(PRETOUCH_PERCEPTION_DATA) + "/kinect_box_on_table.pcd");
+  const auto a = detail::segment_tabletop(real, {}, real.sensor_origin, 0, Clustering::grid);
+  const auto b = detail::segment_tabletop(real, {}, real.sensor_origin, 0, Clustering::pcl);
+  ASSERT_TRUE(a.has_table);
+  ASSERT_FALSE(a.objects.empty());
+  expect_same_segmentation(a, b);
+  // The public entry point is the grid path.
+  expect_same_segmentation(segment_tabletop(real, {}, real.sensor_origin, 0), a);
 }

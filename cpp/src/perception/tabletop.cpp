@@ -13,10 +13,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <limits>
 #include <sstream>
 #include <unordered_map>
+#include <utility>
+#include <vector>
 
 #include "pretouch/common/check.hpp"
 #include "geometry.hpp"
@@ -84,20 +87,163 @@ std::vector<int> seeded_order(std::size_t n, std::uint64_t seed) {
   return order;
 }
 
-std::vector<pcl::PointIndices> euclidean_clusters(const PointCloud::Ptr& pc, const pcl::IndicesPtr& indices,
-                                                  double tolerance, int min_size) {
+std::vector<pcl::PointIndices> pcl_clusters(const PointCloud::Ptr& pc, const pcl::IndicesPtr& indices, double tolerance,
+                                            int min_size, int max_size) {
   pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
   tree->setInputCloud(pc, indices);
   pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
   ec.setClusterTolerance(tolerance);
   ec.setMinClusterSize(min_size);
-  ec.setMaxClusterSize(std::numeric_limits<int>::max());
+  ec.setMaxClusterSize(max_size);
   ec.setSearchMethod(tree);
   ec.setInputCloud(pc);
   if (indices) ec.setIndices(indices);
   std::vector<pcl::PointIndices> clusters;
   ec.extract(clusters);
   return clusters;
+}
+
+// Cells per axis at most, so that a cell's three coordinates pack into 63 bits.
+constexpr std::int64_t kGridAxisCells = std::int64_t{1} << 21;
+
+// The Euclidean clusters of the points at(i) (float x, y, z), i in `indices`, as PCL's
+// EuclideanClusterExtraction finds them, by union-find over a uniform grid instead of
+// one radius search per point (which returns hundreds of neighbours on these clouds).
+// Two points join when their squared distance, summed in float over x, y, z as FLANN's
+// L2_Simple does, is < float(tolerance^2) (FLANN's RadiusResultSet test); the clusters
+// are the connected components of that relation, which is what PCL's seed-queue
+// expansion computes. A cell's edge is a hair under tolerance / sqrt(3), so any two
+// points of one cell pass the test with a margin far above float rounding, and a
+// neighbour within tolerance lies at most 2 cells away on each axis. Two cells join at
+// the first pair across them that passes. Returns false (and nothing) when the cloud
+// spans more than kGridAxisCells cells on an axis; the caller then uses PCL.
+template <class At>
+bool grid_clusters(At at, const std::vector<int>& indices, double tolerance, int min_size, int max_size,
+                   std::vector<std::vector<int>>& clusters) {
+  clusters.clear();
+  const std::size_t m = indices.size();
+  if (m == 0) return true;
+  // PCL passes the tolerance as a float; KdTreeFLANN squares it in double, then rounds.
+  const float tol = static_cast<float>(tolerance);
+  const float r2 = static_cast<float>(static_cast<double>(tol) * static_cast<double>(tol));
+  const double edge = static_cast<double>(tol) / std::sqrt(3.0) * (1.0 - 1e-4);
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (int i : indices) {
+    const float* p = at(i);
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], static_cast<double>(p[a]));
+      hi[a] = std::max(hi[a], static_cast<double>(p[a]));
+    }
+  }
+  for (int a = 0; a < 3; ++a)
+    if (!((hi[a] - lo[a]) / edge < static_cast<double>(kGridAxisCells - 4))) return false;
+  auto key_of = [&](const float* p) {
+    std::uint64_t key = 0;
+    for (int a = 0; a < 3; ++a)
+      key = (key << 21) | static_cast<std::uint64_t>(std::floor((static_cast<double>(p[a]) - lo[a]) / edge));
+    return key;
+  };
+  // Points sorted by cell; a cell is a run of equal keys.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> order(m);
+  for (std::size_t k = 0; k < m; ++k) order[k] = {key_of(at(indices[k])), static_cast<std::uint32_t>(k)};
+  std::sort(order.begin(), order.end());
+  std::vector<float> xyz(3 * m);          // points in cell order
+  std::vector<std::uint32_t> cell_of(m);  // position in indices -> cell
+  std::vector<std::uint32_t> start;       // cell c holds xyz points start[c] .. start[c + 1] - 1
+  std::unordered_map<std::uint64_t, std::uint32_t> cell_at;
+  cell_at.reserve(m);
+  std::vector<std::uint64_t> cell_key;
+  for (std::size_t j = 0; j < m; ++j) {
+    if (j == 0 || order[j].first != order[j - 1].first) {
+      cell_at.emplace(order[j].first, static_cast<std::uint32_t>(start.size()));
+      cell_key.push_back(order[j].first);
+      start.push_back(static_cast<std::uint32_t>(j));
+    }
+    cell_of[order[j].second] = static_cast<std::uint32_t>(start.size() - 1);
+    const float* p = at(indices[order[j].second]);
+    for (int a = 0; a < 3; ++a) xyz[3 * j + static_cast<std::size_t>(a)] = p[a];
+  }
+  const std::size_t cells = start.size();
+  start.push_back(static_cast<std::uint32_t>(m));
+  std::vector<std::uint32_t> parent(cells);
+  for (std::size_t c = 0; c < cells; ++c) parent[c] = static_cast<std::uint32_t>(c);
+  auto find = [&](std::uint32_t c) {
+    while (parent[c] != c) c = parent[c] = parent[parent[c]];
+    return c;
+  };
+  // Squared distance exactly as FLANN's L2_Simple<float> sums it.
+  auto close = [&](std::size_t a, std::size_t b) {
+    float r = 0.0f;
+    for (int k = 0; k < 3; ++k) {
+      const float d = xyz[3 * a + static_cast<std::size_t>(k)] - xyz[3 * b + static_cast<std::size_t>(k)];
+      r += d * d;
+    }
+    return r < r2;
+  };
+  constexpr std::uint64_t kMask = (std::uint64_t{1} << 21) - 1;
+  for (std::size_t c = 0; c < cells; ++c) {
+    const std::int64_t ci[3] = {static_cast<std::int64_t>(cell_key[c] >> 42), static_cast<std::int64_t>((cell_key[c] >> 21) & kMask),
+                                static_cast<std::int64_t>(cell_key[c] & kMask)};
+    // The 62 offsets after (0, 0, 0) in lexicographic order: each cell pair once.
+    for (int dx = 0; dx <= 2; ++dx)
+      for (int dy = (dx == 0 ? 0 : -2); dy <= 2; ++dy)
+        for (int dz = (dx == 0 && dy == 0 ? 1 : -2); dz <= 2; ++dz) {
+          const std::int64_t n[3] = {ci[0] + dx, ci[1] + dy, ci[2] + dz};
+          if (n[1] < 0 || n[2] < 0) continue;  // n[0] >= ci[0] >= 0; the top stays below 2^21
+          const auto it = cell_at.find((static_cast<std::uint64_t>(n[0]) << 42) | (static_cast<std::uint64_t>(n[1]) << 21) |
+                                       static_cast<std::uint64_t>(n[2]));
+          if (it == cell_at.end()) continue;
+          const std::uint32_t d = it->second;
+          std::uint32_t rc = find(static_cast<std::uint32_t>(c));
+          const std::uint32_t rd = find(d);
+          if (rc == rd) continue;
+          bool joined = false;
+          for (std::size_t a = start[c]; a < start[c + 1] && !joined; ++a)
+            for (std::size_t b = start[d]; b < start[d + 1]; ++b)
+              if (close(a, b)) {
+                joined = true;
+                break;
+              }
+          if (joined) parent[std::max(rc, rd)] = std::min(rc, rd);
+        }
+  }
+  // Clusters numbered in the order PCL discovers them: by their first point in `indices`.
+  std::vector<int> id(cells, -1);
+  std::vector<std::vector<int>> found;
+  for (std::size_t k = 0; k < m; ++k) {
+    const std::uint32_t r = find(cell_of[k]);
+    if (id[r] < 0) {
+      id[r] = static_cast<int>(found.size());
+      found.emplace_back();
+    }
+    found[static_cast<std::size_t>(id[r])].push_back(indices[k]);
+  }
+  for (auto& f : found) {
+    // PCL filters on the seed queue's size, where a repeated index counts once.
+    std::sort(f.begin(), f.end());
+    f.erase(std::unique(f.begin(), f.end()), f.end());
+    if (f.size() >= static_cast<std::size_t>(min_size) && f.size() <= static_cast<std::size_t>(max_size))
+      clusters.push_back(std::move(f));
+  }
+  // PCL's final sort, same algorithm and comparisons, so that ties come out in its order.
+  std::sort(clusters.rbegin(), clusters.rend(),
+            [](const std::vector<int>& a, const std::vector<int>& b) { return a.size() < b.size(); });
+  return true;
+}
+
+// The clusters of pc's points at `indices`, by `method`, in PCL's order.
+std::vector<pcl::PointIndices> cloud_clusters(const PointCloud::Ptr& pc, const pcl::IndicesPtr& indices,
+                                              double tolerance, int min_size, detail::Clustering method) {
+  const int max_size = std::numeric_limits<int>::max();
+  std::vector<std::vector<int>> grid;
+  if (method == detail::Clustering::grid &&
+      grid_clusters([&](int i) { return &pc->points[static_cast<std::size_t>(i)].x; }, *indices, tolerance, min_size,
+                    max_size, grid)) {
+    std::vector<pcl::PointIndices> out(grid.size());
+    for (std::size_t c = 0; c < grid.size(); ++c) out[c].indices = std::move(grid[c]);
+    return out;
+  }
+  return pcl_clusters(pc, indices, tolerance, min_size, max_size);
 }
 
 }  // namespace
@@ -159,6 +305,37 @@ bool TablePlane::inside_hull(double u, double v) const {
 
 TabletopResult segment_tabletop(const Cloud& cloud, const TabletopParams& params,
                                 const std::array<double, 3>& sensor_origin, std::uint64_t seed) {
+  return detail::segment_tabletop(cloud, params, sensor_origin, seed, detail::Clustering::grid);
+}
+
+namespace detail {
+
+std::vector<std::vector<int>> euclidean_clusters(const std::vector<float>& xyz, const std::vector<int>& indices,
+                                                 double tolerance, int min_size, int max_size, Clustering method) {
+  require_positive("tolerance", tolerance);
+  require_count("min_size", min_size, 0);
+  require_count("max_size", max_size, 0);
+  if (xyz.size() % 3 != 0) fail_argument("xyz", "3 floats per point", xyz.size());
+  const std::size_t n = xyz.size() / 3;
+  for (int i : indices)
+    if (i < 0 || static_cast<std::size_t>(i) >= n) fail_argument("indices", "indices into xyz", i);
+  std::vector<std::vector<int>> out;
+  if (method == Clustering::grid &&
+      grid_clusters([&](int i) { return &xyz[3 * static_cast<std::size_t>(i)]; }, indices, tolerance, min_size, max_size,
+                    out))
+    return out;
+  PointCloud::Ptr pc(new PointCloud);
+  pc->points.resize(n);
+  for (std::size_t i = 0; i < n; ++i) pc->points[i] = pcl::PointXYZ(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+  pc->width = static_cast<std::uint32_t>(n);
+  pc->height = 1;
+  const pcl::IndicesPtr idx(new pcl::Indices(indices));
+  for (pcl::PointIndices& c : pcl_clusters(pc, idx, tolerance, min_size, max_size)) out.push_back(std::move(c.indices));
+  return out;
+}
+
+TabletopResult segment_tabletop(const Cloud& cloud, const TabletopParams& params,
+                                const std::array<double, 3>& sensor_origin, std::uint64_t seed, Clustering method) {
   params.validate();
   for (double v : sensor_origin) require_finite("sensor_origin", v);
   if (cloud.xyz.size() % 3 != 0) fail_argument("cloud", "shaped (N, 3)", cloud.xyz.size());
@@ -286,7 +463,7 @@ TabletopResult segment_tabletop(const Cloud& cloud, const TabletopParams& params
   // coplanar points elsewhere do not stretch its hull.
   {
     pcl::IndicesPtr inl(new pcl::Indices(ransac_inliers.indices));
-    const auto patches = euclidean_clusters(coarse, inl, 3.0 * params.plane_voxel, 1);
+    const auto patches = cloud_clusters(coarse, inl, 3.0 * params.plane_voxel, 1, method);
     if (!patches.empty()) ransac_inliers = patches.front();  // sorted largest first
   }
   if (ransac_inliers.indices.size() < static_cast<std::size_t>(params.min_plane_inliers)) {
@@ -386,7 +563,7 @@ TabletopResult segment_tabletop(const Cloud& cloud, const TabletopParams& params
   } else {
     for (std::size_t i = 0; i < fine->size(); ++i) kept->push_back(static_cast<int>(i));
   }
-  const auto clusters = euclidean_clusters(fine, kept, params.cluster_tolerance, params.min_cluster_points);
+  const auto clusters = cloud_clusters(fine, kept, params.cluster_tolerance, params.min_cluster_points, method);
   if (clusters.empty()) {
     result.reason = "no object above the table: " + std::to_string(kept->size()) +
                     " object voxels form no cluster of min_cluster_points " + std::to_string(params.min_cluster_points);
@@ -434,5 +611,7 @@ TabletopResult segment_tabletop(const Cloud& cloud, const TabletopParams& params
   result.objects = std::move(objects);
   return result;
 }
+
+}  // namespace detail
 
 }  // namespace pretouch::perception

@@ -108,4 +108,29 @@ TabletopResult segment_tabletop(const Cloud& cloud, const TabletopParams& params
                                 const std::array<double, 3>& sensor_origin = {0, 0, 0},
                                 std::uint64_t seed = 0);
 
+/// Internals exposed for the equivalence tests and benchmarks/bench_segment.py.
+namespace detail {
+
+/// How segment_tabletop finds Euclidean clusters. Both give the same clusters in the same
+/// order (docs/decisions.md, perception): `grid` is the default, `pcl` is
+/// pcl::EuclideanClusterExtraction on a FLANN kd-tree, kept as the reference.
+enum class Clustering { grid, pcl };
+
+/// The Euclidean clusters of the points xyz[3 i + 0..2] [m] whose i is in `indices`: the
+/// connected components of "squared float distance < tolerance^2", exactly as
+/// pcl::EuclideanClusterExtraction computes them (float coordinates, FLANN's strict test
+/// against the float of tolerance squared). Each cluster's indices (into xyz) ascend; the
+/// clusters with min_size <= size <= max_size come largest first, ties in PCL's order.
+/// Throws InputError for a tolerance <= 0 or an index out of range.
+std::vector<std::vector<int>> euclidean_clusters(const std::vector<float>& xyz, const std::vector<int>& indices,
+                                                 double tolerance, int min_size, int max_size,
+                                                 Clustering method = Clustering::grid);
+
+/// segment_tabletop with the clustering chosen (the same result for either).
+TabletopResult segment_tabletop(const Cloud& cloud, const TabletopParams& params,
+                                const std::array<double, 3>& sensor_origin, std::uint64_t seed,
+                                Clustering method);
+
+}  // namespace detail
+
 }  // namespace pretouch::perception
