@@ -268,6 +268,8 @@ TEST(GridClusters, KnownComponentsAndEdgeCases) {
   EXPECT_THROW(detail::euclidean_clusters(xyz, {0, 4}, 0.015, 1, 100), pretouch::InputError);
   EXPECT_THROW(detail::euclidean_clusters(xyz, {0}, 0.0, 1, 100), pretouch::InputError);
   EXPECT_THROW(detail::euclidean_clusters({0.0f, 1.0f}, {0}, 0.01, 1, 100), pretouch::InputError);
+  EXPECT_THROW(detail::euclidean_clusters({0.0f, NAN, 0.0f}, {0}, 0.01, 1, 100), pretouch::InputError);
+  EXPECT_THROW(detail::euclidean_clusters(xyz, {0}, 0.01, -1, 100), pretouch::InputError);
 }
 
 TEST(GridClusters, SegmentationIdenticalToPclsClusteringOnScenes) {

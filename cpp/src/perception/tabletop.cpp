@@ -317,8 +317,10 @@ std::vector<std::vector<int>> euclidean_clusters(const std::vector<float>& xyz, 
   require_count("max_size", max_size, 0);
   if (xyz.size() % 3 != 0) fail_argument("xyz", "3 floats per point", xyz.size());
   const std::size_t n = xyz.size() / 3;
-  for (int i : indices)
+  for (int i : indices) {
     if (i < 0 || static_cast<std::size_t>(i) >= n) fail_argument("indices", "indices into xyz", i);
+    for (int a = 0; a < 3; ++a) require_finite("xyz", xyz[3 * static_cast<std::size_t>(i) + static_cast<std::size_t>(a)]);
+  }
   std::vector<std::vector<int>> out;
   if (method == Clustering::grid &&
       grid_clusters([&](int i) { return &xyz[3 * static_cast<std::size_t>(i)]; }, indices, tolerance, min_size, max_size,

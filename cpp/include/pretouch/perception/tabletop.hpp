@@ -121,7 +121,8 @@ enum class Clustering { grid, pcl };
 /// pcl::EuclideanClusterExtraction computes them (float coordinates, FLANN's strict test
 /// against the float of tolerance squared). Each cluster's indices (into xyz) ascend; the
 /// clusters with min_size <= size <= max_size come largest first, ties in PCL's order.
-/// Throws InputError for a tolerance <= 0 or an index out of range.
+/// Throws InputError for a tolerance <= 0, a negative size bound, an index out of range or
+/// a non-finite point.
 std::vector<std::vector<int>> euclidean_clusters(const std::vector<float>& xyz, const std::vector<int>& indices,
                                                  double tolerance, int min_size, int max_size,
                                                  Clustering method = Clustering::grid);
