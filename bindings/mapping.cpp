@@ -390,6 +390,26 @@ ProbeStats)doc")
           py::arg("threshold") = py::none(), py::arg("inclusive") = py::none(),
           R"doc(Cells with p > threshold (>= with ``inclusive``) at the finest resolution: ``centers``
 (M, 3) [m] and ``probability`` (M,). Defaults from the map's MapParams.)doc")
+      .def(
+          "probabilistic_cloud_in_box",
+          [](const OccupancyMap& map, const py::object& lo_obj, const py::object& hi_obj, const py::object& threshold,
+             const py::object& inclusive) {
+            // Infinite bounds are allowed (an open side); NaN is the core's InputError.
+            auto corner = [](const py::object& o, const char* name) {
+              DoubleArray a = vector_arg(o, name, false, false);
+              if (a.size() != 3) throw std::invalid_argument(std::string(name) + " must have 3 coordinates (x, y, z)");
+              return Point3{a.data()[0], a.data()[1], a.data()[2]};
+            };
+            const Point3 lo = corner(lo_obj, "lo"), hi = corner(hi_obj, "hi");
+            const double t = threshold.is_none() ? map.params().occupancy_threshold : threshold.cast<double>();
+            const bool inc = inclusive.is_none() ? map.params().threshold_inclusive : inclusive.cast<bool>();
+            return map.probabilistic_cloud_in_box(lo, hi, t, inc);
+          },
+          py::arg("lo"), py::arg("hi"), py::arg("threshold") = py::none(), py::arg("inclusive") = py::none(),
+          R"doc(The cells of :meth:`probabilistic_cloud` whose centres lie in the closed box
+[``lo``, ``hi``] (x, y, z) [m] (bounds may be infinite), in the whole-map query's order,
+visiting only the leaves that overlap the box. ValueError naming ``box`` for a NaN bound
+or lo > hi on an axis; a box with no cell centre gives an empty cloud.)doc")
       .def("write_binary", &OccupancyMap::write_binary, py::arg("path"))
       .def_static("read_binary", &OccupancyMap::read_binary, py::arg("path"),
                   "Reads an OctoMap .bt file (occupied / free only); parameters are MapParams() with its resolution.")

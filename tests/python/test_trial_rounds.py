@@ -17,7 +17,8 @@ import numpy as np
 import pytest
 
 from pretouch.experiments.ch5 import trial_scene
-from pretouch.framework import FrameworkParams, SimulatedRobot, run_framework
+from pretouch.framework import FrameworkParams, SimulatedRobot, object_cloud, run_framework
+from pretouch.mapping import MapParams, OccupancyMap
 
 FIXTURE = os.path.join(os.path.dirname(__file__), "fixtures", "framework_traces.json")
 # (object, preset, seed): both objects, both presets; the bottle runs its 10-probe budget.
@@ -57,6 +58,91 @@ def test_fixture_covers_many_rounds(recorded):
     # The comparison is only worth something if trials replan: the bottle probes.
     assert max(t["rounds"] for t in recorded.values()) >= 5
     assert {t["termination"] for t in recorded.values()} >= {"probe_budget", "no_reachable_probe"}
+
+
+
+# --- OccupancyMap.probabilistic_cloud_in_box: the whole cloud filtered, in its order -----
+
+RES = 0.005
+
+
+def _random_map(seed: int = 3):
+    """Cells of random log-odds in a 6 cm cube, and one 2x2x2 block of equal cells that
+    OctoMap prunes into one 1 cm leaf (the query must expand it like the whole cloud)."""
+    rng = np.random.default_rng(seed)
+    m = OccupancyMap(MapParams())
+    for q in rng.uniform(-0.03, 0.03, size=(400, 3)):
+        m.add_log_odds(q, float(rng.uniform(-2.0, 3.0)))
+    for d in np.ndindex(2, 2, 2):
+        m.add_log_odds(np.array([0.1, 0.1, 0.1]) + RES * (np.array(d) + 0.5), 2.0)
+    return m
+
+
+def _filtered(m, lo, hi, **kw):
+    c = m.probabilistic_cloud(**kw)
+    centers, p = np.asarray(c.centers).reshape(-1, 3), np.asarray(c.probability)
+    keep = np.all((centers >= lo) & (centers <= hi), axis=1)
+    return centers[keep], p[keep]
+
+
+def test_box_query_is_the_filtered_whole_cloud():
+    m = _random_map()
+    whole = m.probabilistic_cloud()
+    assert m.leaf_count < 400 + 8  # the 2x2x2 block is one leaf
+    rng = np.random.default_rng(8)
+    boxes = [(np.full(3, -np.inf), np.full(3, np.inf)), (np.array([0.095, 0.095, 0.095]), np.full(3, 0.2))]
+    for _ in range(30):
+        a, b = rng.uniform(-0.04, 0.04, size=(2, 3))
+        boxes.append((np.minimum(a, b), np.maximum(a, b)))
+    for lo, hi in boxes:
+        for kw in ({}, {"threshold": 0.3, "inclusive": True}):
+            got = m.probabilistic_cloud_in_box(lo, hi, **kw)
+            want_c, want_p = _filtered(m, lo, hi, **kw)
+            np.testing.assert_array_equal(np.asarray(got.centers).reshape(-1, 3), want_c)
+            np.testing.assert_array_equal(got.probability, want_p)
+    # The unbounded box is the whole cloud, cell for cell, in order.
+    got = m.probabilistic_cloud_in_box([-np.inf] * 3, [np.inf] * 3)
+    np.testing.assert_array_equal(got.centers, whole.centers)
+    assert len(m.probabilistic_cloud_in_box([0.095] * 3, [0.2] * 3)) == 8  # the pruned leaf, expanded
+
+
+def test_box_edges_are_closed_and_an_empty_box_is_empty():
+    m = OccupancyMap(MapParams())
+    m.add_log_odds([0.0025, 0.0125, -0.0075], 2.0)
+    centre = np.asarray(m.probabilistic_cloud().centers)[0]  # as the map computes it (float leaf centres)
+    assert len(m.probabilistic_cloud_in_box(centre, centre)) == 1  # lo = hi = the centre
+    assert len(m.probabilistic_cloud_in_box(centre - 0.01, centre)) == 1  # on the hi face
+    up = np.nextafter(centre, np.inf)
+    assert len(m.probabilistic_cloud_in_box(up, centre + 0.01)) == 0  # just past the lo face
+    assert len(m.probabilistic_cloud_in_box(centre + 0.001, centre + 0.002)) == 0  # no centre inside
+    assert len(OccupancyMap(MapParams()).probabilistic_cloud_in_box([-1] * 3, [1] * 3)) == 0  # an empty map
+
+
+@pytest.mark.parametrize("lo,hi", [([0, 0, 0.1], [1, 1, 0]), ([np.nan, 0, 0], [1, 1, 1]), ([0, 0, 0], [1, np.nan, 1])])
+def test_bad_box_is_a_named_value_error(lo, hi):
+    with pytest.raises(ValueError, match="box"):
+        _random_map().probabilistic_cloud_in_box(lo, hi)
+
+
+def test_bad_corner_shape_and_threshold_are_named():
+    m = _random_map()
+    with pytest.raises(ValueError, match="lo"):
+        m.probabilistic_cloud_in_box([0, 0], [1, 1, 1])
+    with pytest.raises(ValueError, match="threshold"):
+        m.probabilistic_cloud_in_box([0, 0, 0], [1, 1, 1], threshold=1.0)
+
+
+def test_object_cloud_of_a_map_is_object_cloud_of_its_whole_cloud():
+    m = _random_map()
+    footprint = np.array([[-0.02, -0.01, 0.0], [0.01, 0.02, 0.0]])
+    z = np.asarray(m.probabilistic_cloud().centers)[:, 2]
+    # The last: the z bound within an ulp of a layer of centres (strict > in both paths).
+    for table_height in (-0.04, 0.0, float(np.median(z)) - 1.5 * RES):
+        a = object_cloud(m, table_height, footprint, RES, 0.005)
+        b = object_cloud(m.probabilistic_cloud(), table_height, footprint, RES, 0.005)
+        np.testing.assert_array_equal(a[0], b[0])
+        np.testing.assert_array_equal(a[1], b[1])
+        assert len(a[0])
 
 
 if __name__ == "__main__" and sys.argv[1:] == ["--record"]:

@@ -246,25 +246,70 @@ ProbabilisticCloud OccupancyMap::probabilistic_cloud() const {
   return probabilistic_cloud(params_.occupancy_threshold, params_.threshold_inclusive);
 }
 
+namespace {
+
+// Appends the finest cells of leaf `it` (pruned leaves expanded, x fastest) with p above
+// the threshold and, when `box` is given, centres in the closed box {lo, hi}.
+template <class Iterator>
+void append_leaf(const Iterator& it, double res, double threshold, bool inclusive, const Point3* box,
+                 ProbabilisticCloud& cloud) {
+  const double p = it->getOccupancy();
+  if (!(p > threshold || (inclusive && p == threshold))) return;
+  const int side = int(std::lround(it.getSize() / res));
+  const octomap::point3d c = it.getCoordinate();
+  const double x0 = c.x() - 0.5 * it.getSize() + 0.5 * res, y0 = c.y() - 0.5 * it.getSize() + 0.5 * res,
+               z0 = c.z() - 0.5 * it.getSize() + 0.5 * res;
+  for (int k = 0; k < side; ++k)
+    for (int j = 0; j < side; ++j)
+      for (int i = 0; i < side; ++i) {
+        const Point3 q{x0 + i * res, y0 + j * res, z0 + k * res};
+        if (box && !(q.x >= box[0].x && q.x <= box[1].x && q.y >= box[0].y && q.y <= box[1].y && q.z >= box[0].z &&
+                     q.z <= box[1].z))
+          continue;
+        cloud.centers.push_back(q);
+        cloud.probability.push_back(p);
+      }
+}
+
+}  // namespace
+
 ProbabilisticCloud OccupancyMap::probabilistic_cloud(double threshold, bool inclusive) const {
   ReadGuard guard(*this);
   if (!(threshold >= 0.0 && threshold < 1.0)) fail_argument("threshold", "in [0, 1)", threshold);
   ProbabilisticCloud cloud;
   const double res = tree_->getResolution();
-  for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
-    const double p = it->getOccupancy();
-    if (!(p > threshold || (inclusive && p == threshold))) continue;
-    const int side = int(std::lround(it.getSize() / res));
-    const octomap::point3d c = it.getCoordinate();
-    const double x0 = c.x() - 0.5 * it.getSize() + 0.5 * res, y0 = c.y() - 0.5 * it.getSize() + 0.5 * res,
-                 z0 = c.z() - 0.5 * it.getSize() + 0.5 * res;
-    for (int k = 0; k < side; ++k)
-      for (int j = 0; j < side; ++j)
-        for (int i = 0; i < side; ++i) {
-          cloud.centers.push_back({x0 + i * res, y0 + j * res, z0 + k * res});
-          cloud.probability.push_back(p);
-        }
-  }
+  for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it)
+    append_leaf(it, res, threshold, inclusive, nullptr, cloud);
+  return cloud;
+}
+
+ProbabilisticCloud OccupancyMap::probabilistic_cloud_in_box(const Point3& lo, const Point3& hi, double threshold,
+                                                            bool inclusive) const {
+  ReadGuard guard(*this);
+  if (!(threshold >= 0.0 && threshold < 1.0)) fail_argument("threshold", "in [0, 1)", threshold);
+  const double l[3] = {lo.x, lo.y, lo.z}, h[3] = {hi.x, hi.y, hi.z};
+  for (int a = 0; a < 3; ++a)
+    if (!(l[a] <= h[a])) {  // also false for a NaN bound
+      std::ostringstream v;
+      v << "lo (" << lo.x << ", " << lo.y << ", " << lo.z << "), hi (" << hi.x << ", " << hi.y << ", " << hi.z << ")";
+      fail_argument("box", "lo <= hi on every axis, without NaN", v.str());
+    }
+  ProbabilisticCloud cloud;
+  const double res = tree_->getResolution();
+  // The key box is one cell wider than the box on every side (clamped to the tree), so it
+  // holds every leaf with a cell centre in the box whatever the rounding; the exact test is
+  // append_leaf's on the same double centres as the whole-map query.
+  const double half = double(1u << (tree_->getTreeDepth() - 1));  // OctoMap's tree_max_val
+  const double top = 2.0 * half - 1.0;
+  auto key = [&](double v) {
+    const double k = std::floor(v / res) + half;
+    return octomap::key_type(std::clamp(k, 0.0, top));
+  };
+  const octomap::OcTreeKey kmin(key(lo.x - res), key(lo.y - res), key(lo.z - res));
+  const octomap::OcTreeKey kmax(key(hi.x + res), key(hi.y + res), key(hi.z + res));
+  const Point3 box[2] = {lo, hi};
+  for (auto it = tree_->begin_leafs_bbx(kmin, kmax), end = tree_->end_leafs_bbx(); it != end; ++it)
+    append_leaf(it, res, threshold, inclusive, box, cloud);
   return cloud;
 }
 

@@ -198,14 +198,29 @@ def object_cloud(cloud, table_height: float, footprint: np.ndarray, resolution: 
     ``other_points`` (the other clusters' points), only the cells whose x-y lies at least
     as near ``own_points`` (the object's) as the other clusters (docs/decisions.md F13).
 
+    Parameters
+    ----------
+    cloud : OccupancyMap or ProbabilisticCloud
+        A map is asked for the cells in that box only
+        (:meth:`~pretouch.mapping.OccupancyMap.probabilistic_cloud_in_box`, the same cells
+        in the same order as its whole cloud filtered here: docs/decisions.md S3); a cloud
+        (anything with ``centers`` (N, 3) and ``probability`` (N,)) is filtered.
+
     Returns
     -------
     (points (M, 3), probabilities (M,))
     """
-    c, p = np.asarray(cloud.centers, float).reshape(-1, 3), np.asarray(cloud.probability, float)
     lo = footprint[:, :2].min(axis=0) - margin
     hi = footprint[:, :2].max(axis=0) + margin
-    keep = np.all((c[:, :2] >= lo) & (c[:, :2] <= hi), axis=1) & (c[:, 2] > table_height + 1.5 * resolution)
+    z_min = table_height + 1.5 * resolution
+    if hasattr(cloud, "probabilistic_cloud_in_box"):
+        # z > z_min is z >= the next double above it: the closed box is the same test.
+        box = cloud.probabilistic_cloud_in_box([lo[0], lo[1], np.nextafter(z_min, np.inf)], [hi[0], hi[1], np.inf])
+        c, p = np.asarray(box.centers, float).reshape(-1, 3), np.asarray(box.probability, float)
+        keep = np.ones(len(p), bool)
+    else:
+        c, p = np.asarray(cloud.centers, float).reshape(-1, 3), np.asarray(cloud.probability, float)
+        keep = np.all((c[:, :2] >= lo) & (c[:, :2] <= hi), axis=1) & (c[:, 2] > z_min)
     if other_points is not None and len(other_points) and own_points is not None and len(own_points) and keep.any():
         from scipy.spatial import cKDTree
 
@@ -360,7 +375,7 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
     while True:
         if occ_map is not None:
             with clock("cloud"):
-                points, probs = object_cloud(occ_map.probabilistic_cloud(), table_height, footprint,
+                points, probs = object_cloud(occ_map, table_height, footprint,
                                              occ_map.resolution, params.object_margin, obj, others)
             weights = probs
         else:

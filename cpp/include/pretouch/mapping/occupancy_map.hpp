@@ -147,6 +147,13 @@ class OccupancyMap {
   ProbabilisticCloud probabilistic_cloud(double threshold, bool inclusive) const;
   /// With params().occupancy_threshold and threshold_inclusive.
   ProbabilisticCloud probabilistic_cloud() const;
+  /// The cells of probabilistic_cloud(threshold, inclusive) whose centres lie in the closed
+  /// box [lo, hi] [m] (bounds may be infinite), in the same order as the whole-map query:
+  /// OctoMap's leaf_bbx_iterator walks only the leaves overlapping the box, depth first
+  /// like the leaf iterator. InputError ("box") for a NaN bound or lo > hi on an axis; a
+  /// box holding no cell centre gives an empty cloud.
+  ProbabilisticCloud probabilistic_cloud_in_box(const Point3& lo, const Point3& hi, double threshold,
+                                                bool inclusive) const;
 
   /// Number of leaf nodes stored.
   std::size_t leaf_count() const;
