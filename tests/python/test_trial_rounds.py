@@ -21,20 +21,23 @@ from pretouch.framework import FrameworkParams, SimulatedRobot, object_cloud, ru
 from pretouch.mapping import MapParams, OccupancyMap
 
 FIXTURE = os.path.join(os.path.dirname(__file__), "fixtures", "framework_traces.json")
-# (object, preset, seed): both objects, both presets; the bottle runs its 10-probe budget.
-CASES = [(kind, preset, seed) for preset, seeds in (("thesis", (0, 1, 2)), ("deployed", (0, 1)))
-         for kind in ("coffee_press", "juice_bottle") for seed in seeds]
+# (object, preset, condition, seed): both objects, both presets, the framework (the bottle
+# runs its 10-probe budget) and the two no-probe conditions of Table 5.1.
+CASES = ([(kind, preset, "framework", seed) for preset, seeds in (("thesis", (0, 1, 2)), ("deployed", (0, 1)))
+          for kind in ("coffee_press", "juice_bottle") for seed in seeds]
+         + [(kind, "thesis", cond, seed) for cond in ("baseline", "map_no_probe")
+            for kind in ("coffee_press", "juice_bottle") for seed in (0, 1)])
 
 
-def _trace(kind: str, preset: str, seed: int) -> dict:
+def _trace(kind: str, preset: str, condition: str, seed: int) -> dict:
     robot = SimulatedRobot(trial_scene(kind, seed), seed=seed)
-    d = run_framework(robot, FrameworkParams.preset(preset, "framework")).to_dict()
+    d = run_framework(robot, FrameworkParams.preset(preset, condition)).to_dict()
     d.pop("seconds")
     return json.loads(json.dumps(d, allow_nan=False))  # tuples -> lists, as in the fixture
 
 
-def _key(kind: str, preset: str, seed: int) -> str:
-    return f"{kind}/{preset}/{seed}"
+def _key(kind: str, preset: str, condition: str, seed: int) -> str:
+    return f"{kind}/{preset}/{condition}/{seed}"
 
 
 @pytest.fixture(scope="module")
@@ -43,10 +46,10 @@ def recorded():
         return json.load(f)["traces"]
 
 
-@pytest.mark.parametrize("kind,preset,seed", CASES)
-def test_trace_is_the_recorded_one(recorded, kind, preset, seed):
-    want = recorded[_key(kind, preset, seed)]
-    got = _trace(kind, preset, seed)
+@pytest.mark.parametrize("kind,preset,condition,seed", CASES)
+def test_trace_is_the_recorded_one(recorded, kind, preset, condition, seed):
+    want = recorded[_key(kind, preset, condition, seed)]
+    got = _trace(kind, preset, condition, seed)
     assert got["termination"] == want["termination"] and got["probes"] == want["probes"]
     assert len(got["events"]) == len(want["events"])
     for i, (a, b) in enumerate(zip(got["events"], want["events"])):
@@ -149,7 +152,7 @@ if __name__ == "__main__" and sys.argv[1:] == ["--record"]:
     import subprocess
 
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
-    out = {"provenance": f"run_framework traces (seconds removed) recorded at commit {commit} by "
+    out = {"provenance": f"run_framework traces (seconds removed) recorded with the code of commit {commit} by "
                          "python tests/python/test_trial_rounds.py --record",
            "traces": {_key(*c): _trace(*c) for c in CASES}}
     with open(FIXTURE, "w") as f:

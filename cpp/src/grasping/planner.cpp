@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <utility>
 #include <vector>
@@ -105,9 +106,34 @@ class Search {
     const Eigen::Vector3d margin = Eigen::Vector3d::Constant(p.collision_margin);
     for (int i = 0; i < 3; ++i) grown_[i] = {gripper_[i].lo - margin, gripper_[i].hi + margin};
     max_depth_ = 0.5 * box.dims.maxCoeff() + p.depth_margin;
+    union_ = space_;
+    for (const AlignedBox& b : grown_) union_ = {union_.lo.cwiseMin(b.lo), union_.hi.cwiseMax(b.hi)};
+    // find_object_box sorts its points by z; a box that is not is searched whole.
+    for (Eigen::Index i = 1; i < box.points.cols() && z_sorted_; ++i) z_sorted_ = box.points(2, i - 1) <= box.points(2, i);
   }
 
   int poses_checked() const { return poses_; }
+
+  // A point of a box at a pose lies within rounding (~1e-16 m) of the boxes' world span:
+  // the span is widened by far more, so no such point is passed over.
+  static constexpr double kSlack = 1e-6;  // [m]
+
+  Eigen::Index first_z_at_or_above(double z) const {
+    Eigen::Index lo = 0, hi = box_.points.cols();
+    while (lo < hi) {
+      const Eigen::Index mid = lo + (hi - lo) / 2;
+      if (box_.points(2, mid) < z) lo = mid + 1; else hi = mid;
+    }
+    return lo;
+  }
+  Eigen::Index first_z_above(double z) const {
+    Eigen::Index lo = 0, hi = box_.points.cols();
+    while (lo < hi) {
+      const Eigen::Index mid = lo + (hi - lo) / 2;
+      if (box_.points(2, mid) <= z) lo = mid + 1; else hi = mid;
+    }
+    return lo;
+  }
 
   /// Whether a corner of the palm or finger boxes at `pose` lies below the table.
   bool below_table(const Pose& pose) const {
@@ -121,21 +147,47 @@ class Search {
   }
 
   /// (points in the space box, points in the palm or finger boxes) at `pose`; the space
-  /// count is -1 when the hand goes through the table (the original's convention).
+  /// count is -1 when the hand goes through the table (the original's convention). The
+  /// counts stop at the first collision (space then partial, collisions 1): every caller
+  /// rejects a pose with a collision whatever its count.
+  ///
+  /// Only the points that can lie in a box are transformed: the box points are z-sorted,
+  /// so the index range whose z lies in the world z-span of the boxes at `pose` (widened by
+  /// kSlack) is found by binary search and its points are tested in index order, first
+  /// against the boxes' world x-y span; those the spans let through get the original test
+  /// with the original arithmetic (docs/decisions.md S4). The space sum adds the same
+  /// weights in the same order as a pass over every point.
   std::pair<double, int> check(const Pose& pose) {
     ++poses_;
     if (p_.check_table_collisions && below_table(pose)) return {-1.0, 0};
     const Eigen::Matrix3d rt = pose.linear().transpose();
     const Eigen::Vector3d t = pose.translation();
-    double space = 0.0;
-    int collisions = 0;
+    // World span of the union of the four boxes' corners at the pose.
+    Eigen::Vector3d wlo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), whi = -wlo;
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d corner((c & 1) ? union_.hi.x() : union_.lo.x(), (c & 2) ? union_.hi.y() : union_.lo.y(),
+                                   (c & 4) ? union_.hi.z() : union_.lo.z());
+      const Eigen::Vector3d w = pose * corner;
+      wlo = wlo.cwiseMin(w);
+      whi = whi.cwiseMax(w);
+    }
+    wlo.array() -= kSlack;
+    whi.array() += kSlack;
     const Eigen::Matrix3Xd& pts = box_.points;
-    for (Eigen::Index i = 0; i < pts.cols(); ++i) {
+    Eigen::Index first = 0, last = pts.cols();
+    if (z_sorted_) {
+      first = first_z_at_or_above(wlo.z());
+      last = first_z_above(whi.z());
+    }
+    double space = 0.0;
+    for (Eigen::Index i = first; i < last; ++i) {
+      const double px = pts(0, i), py = pts(1, i);
+      if (px < wlo.x() || px > whi.x() || py < wlo.y() || py > whi.y()) continue;
       const Eigen::Vector3d q = rt * (pts.col(i) - t);
-      if (grown_[0].contains(q) || grown_[1].contains(q) || grown_[2].contains(q)) ++collisions;
+      if (grown_[0].contains(q) || grown_[1].contains(q) || grown_[2].contains(q)) return {space, 1};
       if (space_.contains(q)) space += weighted_ ? box_.weights[i] : 1.0;
     }
-    return {space, collisions};
+    return {space, 0};
   }
 
   /// The depth search from `start`: the deepest backoff_depth_steps good poses.
@@ -200,6 +252,8 @@ class Search {
   AlignedBox gripper_[3];  // the hand, for the table test
   AlignedBox grown_[3];    // the hand grown by collision_margin, for the point test
   AlignedBox space_;
+  AlignedBox union_;  // spans the space box and the grown hand boxes
+  bool z_sorted_ = true;
   double max_depth_ = 0.0;
   int poses_ = 0;
 };
