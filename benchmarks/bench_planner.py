@@ -6,7 +6,12 @@ swept overhead), vectorized over the points at each gripper pose, as a Python pl
 would be written. Its candidate count and poses are checked against the core's (run with
 the high-point grasps off, the seeded family the transcription leaves out); the speed-up
 is the ratio of times. The full planner (with high-point grasps) is timed too.
-Run: ``python benchmarks/bench_planner.py``.
+
+Then one Algorithm 1 round on a bottle trial's final map (thesis preset, seed 0): the
+object's cells by the box query (docs/decisions.md S3) against the whole map's cloud
+filtered in numpy (the loop before it, checked cell for cell), the weighted plan and the
+kd-tree of ContactStability, in CPU time.
+Run: ``python benchmarks/bench_planner.py [--no-round]``.
 """
 
 from __future__ import annotations
@@ -184,5 +189,51 @@ def main() -> None:
     print(f"core, full planner, probabilistic cloud:    {1e3 * t_weighted:8.2f} ms")
 
 
+def cpu_best_of(f, n):
+    best, out = float("inf"), None
+    for _ in range(n):
+        t0 = time.process_time()
+        out = f()
+        best = min(best, time.process_time() - t0)
+    return best, out
+
+
+def per_round() -> None:
+    """One round's cloud, plan and stability build on a bottle trial's final map."""
+    from pretouch.experiments.ch5 import trial_scene
+    from pretouch.framework import FrameworkParams, SimulatedRobot, loop, run_framework
+
+    calls = []
+    original = loop.object_cloud
+
+    def spy(cloud, *args):  # keeps the loop's map and arguments (the map is updated in place)
+        calls.append((cloud, args))
+        return original(cloud, *args)
+
+    loop.object_cloud = spy
+    try:
+        params = FrameworkParams.preset("thesis")
+        trace = run_framework(SimulatedRobot(trial_scene("juice_bottle", 0), seed=0), params)
+    finally:
+        loop.object_cloud = original
+    occ, args = calls[-1]
+    t_old, (c_old, p_old) = cpu_best_of(lambda: original(occ.probabilistic_cloud(), *args), 20)
+    t_new, (c_new, p_new) = cpu_best_of(lambda: original(occ, *args), 20)
+    np.testing.assert_array_equal(c_old, c_new)
+    np.testing.assert_array_equal(p_old, p_new)
+    t_plan, plan = cpu_best_of(lambda: grasping.plan_grasps(c_new, p_new, params.planner), 20)
+    t_stab, _ = cpu_best_of(lambda: grasping.ContactStability(c_new, p_new, params.stability), 20)
+    print(f"bottle trial (seed 0, {len(calls)} rounds, {trace.probes} probes): final map "
+          f"{len(occ.probabilistic_cloud())} cells above the threshold, the object's {len(c_new)}")
+    print(f"object cells, whole cloud + numpy filter:   {1e3 * t_old:8.2f} ms")
+    print(f"object cells, box query (the same cells):   {1e3 * t_new:8.2f} ms   speed-up x{t_old / t_new:.1f}")
+    print(f"weighted plan ({len(plan.grasps)} candidates, {plan.poses_checked} poses):  {1e3 * t_plan:8.2f} ms")
+    print(f"ContactStability (kd-tree):                 {1e3 * t_stab:8.2f} ms")
+
+
 if __name__ == "__main__":
+    import sys
+
     main()
+    if "--no-round" not in sys.argv[1:]:
+        per_round()
