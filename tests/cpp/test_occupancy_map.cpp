@@ -3,11 +3,13 @@
 #include <octomap/OcTree.h>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
 #include "temp_path.hpp"
 
+#include "pretouch/common/errors.hpp"
 #include "pretouch/mapping/occupancy_map.hpp"
 
 using namespace pretouch::mapping;
@@ -51,4 +53,56 @@ TEST(OccupancyMap, APointOnACellBoundaryReadsTheCellItWasWrittenTo) {
   const Point3 p{0.05, 0.0454, 0.84};  // z = 168 cells exactly
   map.add_log_odds(p, 1.0);
   EXPECT_NEAR(map.probability(p, 0.25), 1.0 / (1.0 + std::exp(-1.0)), 1e-6);
+}
+
+namespace {
+
+ProbabilisticCloud filtered(const ProbabilisticCloud& whole, const Point3& lo, const Point3& hi) {
+  ProbabilisticCloud out;
+  for (std::size_t i = 0; i < whole.centers.size(); ++i) {
+    const Point3& c = whole.centers[i];
+    if (c.x >= lo.x && c.x <= hi.x && c.y >= lo.y && c.y <= hi.y && c.z >= lo.z && c.z <= hi.z) {
+      out.centers.push_back(c);
+      out.probability.push_back(whole.probability[i]);
+    }
+  }
+  return out;
+}
+
+void expect_same(const ProbabilisticCloud& a, const ProbabilisticCloud& b) {
+  ASSERT_EQ(a.centers.size(), b.centers.size());
+  for (std::size_t i = 0; i < a.centers.size(); ++i) {
+    EXPECT_EQ(a.centers[i].x, b.centers[i].x);
+    EXPECT_EQ(a.centers[i].y, b.centers[i].y);
+    EXPECT_EQ(a.centers[i].z, b.centers[i].z);
+    EXPECT_EQ(a.probability[i], b.probability[i]);
+  }
+}
+
+}  // namespace
+
+TEST(OccupancyMap, BoxCloudIsTheWholeCloudFilteredInItsOrder) {
+  OccupancyMap map(0.005);
+  // A pruned 1 cm leaf (2 x 2 x 2 equal cells) and a line of single cells.
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j)
+      for (int k = 0; k < 2; ++k) map.add_log_odds({0.0025 + 0.005 * i, 0.0025 + 0.005 * j, 0.0025 + 0.005 * k}, 2.0);
+  for (int i = -6; i < 6; ++i) map.add_log_odds({0.005 * i + 0.0025, -0.0175, 0.0125}, 0.2 * (i + 7));
+  ASSERT_LT(map.leaf_count(), 8u + 12u);
+  const ProbabilisticCloud whole = map.probabilistic_cloud(0.5, false);
+  const double inf = std::numeric_limits<double>::infinity();
+  expect_same(map.probabilistic_cloud_in_box({-inf, -inf, -inf}, {inf, inf, inf}, 0.5, false), whole);
+  // A box through the pruned leaf keeps the cells of it whose centres are inside.
+  const Point3 lo{-0.02, -0.02, -1.0}, hi{0.004, 0.02, 0.004};
+  const ProbabilisticCloud cut = map.probabilistic_cloud_in_box(lo, hi, 0.5, false);
+  expect_same(cut, filtered(whole, lo, hi));
+  EXPECT_EQ(cut.centers.size(), 2u);  // x and z centre 2.5 mm, both y
+  for (double step : {0.0011, 0.0037, 0.013}) {
+    const Point3 a{-0.03 + step, -0.02, -0.01 + step}, b{0.01 - step, 0.01, 0.02 - step};
+    expect_same(map.probabilistic_cloud_in_box(a, b, 0.5, true), filtered(map.probabilistic_cloud(0.5, true), a, b));
+  }
+  EXPECT_EQ(map.probabilistic_cloud_in_box({0.5, 0.5, 0.5}, {0.6, 0.6, 0.6}, 0.5, false).centers.size(), 0u);
+  EXPECT_THROW(map.probabilistic_cloud_in_box({0.0, 0.0, 0.1}, {1.0, 1.0, 0.0}, 0.5, false), pretouch::InputError);
+  EXPECT_THROW(map.probabilistic_cloud_in_box({std::nan(""), 0.0, 0.0}, {1.0, 1.0, 1.0}, 0.5, false),
+               pretouch::InputError);
 }
