@@ -1,8 +1,8 @@
-"""The per-round speed-ups of Algorithm 1 (docs/decisions.md S3-S5) give the same trials.
+"""The per-round speed-ups of Algorithm 1 (docs/decisions.md S3, S4) give the same trials.
 
 ``fixtures/framework_traces.json`` holds the traces of :func:`run_framework` (minus their
-timings) recorded with the loop before those changes (the full-map probabilistic cloud
-filtered in numpy, a new planner search and kd-tree every round); every trial must come
+timings) recorded with the code before those changes (the whole map's probabilistic cloud
+filtered in numpy, a planner search over every point at every pose); every trial must come
 out identical, event for event and float for float. Regenerate only from a tree whose
 answers are known good: ``python tests/python/test_trial_rounds.py --record``.
 """
