@@ -24,7 +24,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 from pretouch.experiments.ch5 import trial_scene  # noqa: E402
 from pretouch.framework import FrameworkParams, SimulatedRobot, run_framework  # noqa: E402
 
-STAGES = ("capture", "segment", "shadows", "map", "cloud", "plan", "stability", "probe", "map_update", "execute")
+STAGES = ("capture", "segment", "shadows", "map", "cloud", "plan", "stability", "clearance", "probe", "map_update", "execute")
 GOAL = 0.5  # [s] per trial
 
 

@@ -128,3 +128,14 @@ def test_only_the_framework_condition_checks_the_hand():
     assert FrameworkParams.preset("thesis").check_hand and FrameworkParams.preset("deployed").check_hand
     for c in ("baseline", "map_no_probe"):
         assert not FrameworkParams.preset("thesis", c).check_hand
+
+
+def test_unique_rows_is_numpys_row_unique():
+    # The packed 1-D unique must give np.unique(axis=0)'s rows in its order, for negative
+    # keys and repeats too (hand_cells' output order feeds the map lookup).
+    from pretouch.framework.clearance import _unique_rows
+
+    rng = np.random.default_rng(5)
+    for size in (0, 1, 7, 3000):
+        n = rng.integers(-40, 40, size=(size, 3))
+        assert np.array_equal(_unique_rows(n), np.unique(n, axis=0).reshape(-1, 3))

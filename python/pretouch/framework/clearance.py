@@ -88,7 +88,23 @@ def hand_cells(wrist, opening: float, resolution: float, gripper: Gripper | None
             keys.append(n[np.all(np.abs(local) <= half, axis=1)])
     if not keys:
         return np.empty((0, 3))
-    return (np.unique(np.vstack(keys), axis=0) + 0.5) * resolution
+    return (_unique_rows(np.vstack(keys)) + 0.5) * resolution
+
+
+def _unique_rows(n: np.ndarray) -> np.ndarray:
+    """``np.unique(n, axis=0)`` for integer (N, 3) keys: the rows packed into one int64 in
+    x-major order keep the lexicographic order, and a 1-D unique is ~50x faster than the
+    row-wise one (which sorts a structured view)."""
+    if not len(n):
+        return n.reshape(0, 3)
+    lo = n.min(axis=0)
+    span = n.max(axis=0) - lo + 1
+    packed = ((n[:, 0] - lo[0]) * span[1] + (n[:, 1] - lo[1])) * span[2] + (n[:, 2] - lo[2])
+    u = np.unique(packed)
+    z = u % span[2]
+    y = (u // span[2]) % span[1]
+    x = u // (span[1] * span[2])
+    return np.stack([x + lo[0], y + lo[1], z + lo[2]], axis=1)
 
 
 def hand_clearance(occupancy_map, wrist, opening: float, table_height: float, gripper: Gripper | None = None,
