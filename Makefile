@@ -80,8 +80,10 @@ bench: build
 	$(PY) benchmarks/bench_camera.py
 	$(PY) benchmarks/bench_table31.py
 	$(PY) benchmarks/bench_planner.py
+	$(PY) benchmarks/bench_segment.py
 	$(PY) benchmarks/bench_map.py
 	$(PY) benchmarks/bench_trial.py
+	$(PY) benchmarks/bench_trials.py
 	$(PY) benchmarks/bench_probe.py
 	$(PY) benchmarks/bench_haptics.py
 
