@@ -342,3 +342,26 @@ def test_when_stuck_the_most_stable_reachable_grasp_is_executed():
     assert plan["candidates"] == len(seen["plan"].grasps)
     with pytest.raises(ValueError, match="stuck_grasp"):
         FrameworkParams(stuck_grasp="random").validate()
+
+
+def test_no_grasp_on_the_map_cloud_plans_on_the_kinect_points(monkeypatch):
+    # F14: the planner finds nothing on the (weighted) map cloud; the round replans on the
+    # object's segmented points (unweighted) and the loop goes on; off, it stops.
+    real = loop_module.grasping.plan_grasps
+    calls = []
+
+    def plan(points, weights, params):
+        calls.append(weights is None)
+        return SimpleNamespace(grasps=[]) if weights is not None else real(points, weights, params)
+
+    monkeypatch.setattr(loop_module.grasping, "plan_grasps", plan)
+    trace = run_framework(ScriptedRobot(SCENE), FrameworkParams(probe_budget=0))
+    assert calls[:2] == [False, True]
+    sources = [e.get("source") for e in trace.events if e["kind"] == "plan"]
+    assert sources[:2] == [None, "kinect_points"]
+    assert trace.termination != "no_candidate" and trace.outcome == "success"
+    calls.clear()
+    off = run_framework(ScriptedRobot(SCENE), FrameworkParams(plan_on_points_when_empty=False))
+    assert off.termination == "no_candidate" and calls == [False]
+    with pytest.raises(ValueError, match="plan_on_points_when_empty"):
+        FrameworkParams(plan_on_points_when_empty="yes").validate()

@@ -101,6 +101,11 @@ class FrameworkParams:
         the pregrasp pose and the grasp pose) against the map's occupied cells
         (:func:`pretouch.framework.clearance.hand_clearance`); a blocked grasp is passed
         over for the next candidate (docs/decisions.md F12). Framework condition only.
+    plan_on_points_when_empty : bool
+        When the planner finds no grasp on the map's cloud, plan that round on the
+        object's segmented Kinect points instead (the original planner's input,
+        unweighted); stability is still judged on the map's cloud (docs/decisions.md F14).
+        Map conditions only.
     object_margin : float
         The object's map cells: within this of the x-y box of its points and its table
         shadow [m], above the table's layer of cells.
@@ -132,6 +137,7 @@ class FrameworkParams:
     execute_when_stuck: bool = True
     stuck_grasp: str = "most_stable"
     check_hand: bool = True
+    plan_on_points_when_empty: bool = True
     object_margin: float = 0.02
     exclude_other_objects: bool = True
     merge_radius: float = 0.08
@@ -155,6 +161,8 @@ class FrameworkParams:
             raise ValueError(f"exclude_other_objects must be a bool, got {self.exclude_other_objects!r}")
         if not isinstance(self.check_hand, (bool, np.bool_)):
             raise ValueError(f"check_hand must be a bool, got {self.check_hand!r}")
+        if not isinstance(self.plan_on_points_when_empty, (bool, np.bool_)):
+            raise ValueError(f"plan_on_points_when_empty must be a bool, got {self.plan_on_points_when_empty!r}")
         if self.cloud not in ("map", "kinect"):
             raise ValueError(f"cloud must be 'map' or 'kinect', got {self.cloud!r}")
         if not (np.isfinite(self.object_margin) and 0 <= self.object_margin <= 0.5):
@@ -387,6 +395,13 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
             plan = grasping.plan_grasps(points, weights, params.planner)
         trace.event("plan", round=trace.rounds, cloud_points=len(points), candidates=len(plan.grasps),
                     best=_grasp(plan.grasps[0]) if len(plan.grasps) else None)
+        if not len(plan.grasps) and occ_map is not None and params.plan_on_points_when_empty:
+            # F14: the priors made the object's cloud ungraspable (an opaque object's camera
+            # shadow filled down to the table); the observed points still bound it.
+            with clock("plan"):
+                plan = grasping.plan_grasps(obj, None, params.planner)
+            trace.event("plan", round=trace.rounds, cloud_points=len(obj), candidates=len(plan.grasps),
+                        best=_grasp(plan.grasps[0]) if len(plan.grasps) else None, source="kinect_points")
         if not len(plan.grasps):
             return trace.finish("no_candidate", "the planner returned no grasp")
         reachable = [g for g in plan.grasps if grasping.reach_check(g.wrist, **robot.reach) == ""]
