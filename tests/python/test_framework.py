@@ -365,3 +365,28 @@ def test_no_grasp_on_the_map_cloud_plans_on_the_kinect_points(monkeypatch):
     assert off.termination == "no_candidate" and calls == [False]
     with pytest.raises(ValueError, match="plan_on_points_when_empty"):
         FrameworkParams(plan_on_points_when_empty="yes").validate()
+
+
+def test_the_map_cloud_is_planned_as_cells_the_kinect_points_as_points(monkeypatch):
+    # F15: on the map's cloud (cell centres) the planner's hand grows by half a cell; the
+    # baseline's Kinect points keep the planner's own margin; off, the map keeps it too.
+    real = loop_module.grasping.plan_grasps
+    margins = []
+
+    def plan(points, weights, params):
+        margins.append(params.collision_margin)
+        return real(points, weights, params)
+
+    monkeypatch.setattr(loop_module.grasping, "plan_grasps", plan)
+    base = FrameworkParams().planner.collision_margin
+    res = FrameworkParams().map.resolution
+    run_framework(ScriptedRobot(SCENE), FrameworkParams(probe_budget=0))
+    assert margins and all(m == pytest.approx(base + 0.5 * res) for m in margins)
+    margins.clear()
+    run_framework(ScriptedRobot(SCENE), FrameworkParams(probe_budget=0, cell_margin=False))
+    assert margins and all(m == base for m in margins)
+    margins.clear()
+    run_framework(ScriptedRobot(SCENE), FrameworkParams.preset("thesis", "baseline"))
+    assert margins == [base]
+    with pytest.raises(ValueError, match="cell_margin"):
+        FrameworkParams(cell_margin=1).validate()

@@ -101,6 +101,13 @@ class FrameworkParams:
         the pregrasp pose and the grasp pose) against the map's occupied cells
         (:func:`pretouch.framework.clearance.hand_clearance`); a blocked grasp is passed
         over for the next candidate (docs/decisions.md F12). Framework condition only.
+    cell_margin : bool
+        On the map's cloud, grow the planner's palm and finger boxes by half a cell
+        (``PlannerParams.collision_margin`` + resolution / 2): the cloud's points are cell
+        centres, and an occupied cell fills a cube of that edge around its centre, so the
+        hand is tested against the cells, not their centres (docs/decisions.md F15). Map
+        conditions only; the Kinect points (the baseline, F14's fallback) keep the planner's
+        own margin.
     plan_on_points_when_empty : bool
         When the planner finds no grasp on the map's cloud, plan that round on the
         object's segmented Kinect points instead (the original planner's input,
@@ -137,6 +144,7 @@ class FrameworkParams:
     execute_when_stuck: bool = True
     stuck_grasp: str = "most_stable"
     check_hand: bool = True
+    cell_margin: bool = True
     plan_on_points_when_empty: bool = True
     object_margin: float = 0.02
     exclude_other_objects: bool = True
@@ -161,6 +169,8 @@ class FrameworkParams:
             raise ValueError(f"exclude_other_objects must be a bool, got {self.exclude_other_objects!r}")
         if not isinstance(self.check_hand, (bool, np.bool_)):
             raise ValueError(f"check_hand must be a bool, got {self.check_hand!r}")
+        if not isinstance(self.cell_margin, (bool, np.bool_)):
+            raise ValueError(f"cell_margin must be a bool, got {self.cell_margin!r}")
         if not isinstance(self.plan_on_points_when_empty, (bool, np.bool_)):
             raise ValueError(f"plan_on_points_when_empty must be a bool, got {self.plan_on_points_when_empty!r}")
         if self.cloud not in ("map", "kinect"):
@@ -363,6 +373,11 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                     transparency_cells=int(built.transparency.cells) if built.transparency else 0)
     footprint = np.vstack([obj, shadow]) if len(shadow) else obj
     stab_params = params.stability
+    # F15: the map's cloud is cell centres; test the hand against the cells' cubes.
+    map_planner = params.planner
+    if occ_map is not None and params.cell_margin:
+        map_planner = grasping.planner_params(
+            params.planner, collision_margin=params.planner.collision_margin + 0.5 * occ_map.resolution)
     gripper = Gripper()  # the robot's hand, whose boxes the world's collision test uses
 
     def hand_ok(g) -> bool:
@@ -392,7 +407,7 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
         if len(points) == 0:
             return trace.finish("no_object", "the object's map cloud is empty")
         with clock("plan"):
-            plan = grasping.plan_grasps(points, weights, params.planner)
+            plan = grasping.plan_grasps(points, weights, map_planner)
         trace.event("plan", round=trace.rounds, cloud_points=len(points), candidates=len(plan.grasps),
                     best=_grasp(plan.grasps[0]) if len(plan.grasps) else None)
         if not len(plan.grasps) and occ_map is not None and params.plan_on_points_when_empty:
