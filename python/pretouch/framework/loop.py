@@ -12,7 +12,9 @@ Algorithm 1, the first in the deployed code) and the planner runs again. A probe
 from the planned grasp's hand, opened around the object (docs/decisions.md F9); when
 the loop is stuck, the most certain reachable grasp is executed (F11). Before a grasp is
 executed, its hand's path is tested against the map's occupied cells and a blocked grasp
-is passed over (F12). Every way a trial
+is passed over (F12). A round whose map cloud gives the planner no grasp replans on the
+object's Kinect points (F14), and the map's cloud is planned as cells, the hand grown by
+half a cell (F15). Every way a trial
 can end is a named ``termination`` in the :class:`~pretouch.framework.trace.Trace`
 (:data:`TERMINATIONS`); no exception of the pipeline escapes :func:`run_framework`.
 """
