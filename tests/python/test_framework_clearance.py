@@ -84,6 +84,14 @@ def test_bad_input_is_named():
         hand_cells(np.eye(4), 0.09, 0.0)
     with pytest.raises(ValueError, match="pregrasp_distance"):
         hand_cells(np.eye(4), 0.09, RES, pregrasp_distance=-1.0)
+    # A resolution or approach that would ask for more cell tests than can be held is
+    # refused before anything is allocated (1 um cells: ~1e20 tests).
+    with pytest.raises(ValueError, match="resolution .* pregrasp_distance .* cell tests"):
+        hand_cells(np.eye(4), 0.09, 1e-6)
+    with pytest.raises(ValueError, match="cell tests"):
+        hand_cells(np.eye(4), 0.09, RES, pregrasp_distance=1e6)
+    with pytest.raises(ValueError, match="table_height"):
+        hand_clearance(OccupancyMap(MapParams()), np.eye(4), 0.09, float("nan"))
     with pytest.raises(ValueError, match="check_hand"):
         FrameworkParams(check_hand="yes").validate()
 

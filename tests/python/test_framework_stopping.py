@@ -131,6 +131,14 @@ def test_bad_input_is_named():
         uniform_hits_needed(0, 0.6, 0.7)
     with pytest.raises(ValueError, match="p must"):
         stored_probability(0.0)
+    # NaN and out-of-range inputs are named, never a NaN result or a math error.
+    for bad in (float("nan"), 2.0, "x"):
+        with pytest.raises(ValueError, match="p_before"):
+            hit_probability(bad)
+    with pytest.raises(ValueError, match="threshold"):
+        uniform_hits_needed(40, 0.6, float("nan"))
+    with pytest.raises(ValueError, match="q must"):
+        uniform_hits_needed(40, float("nan"), 0.7)
     assert uniform_hits_needed(40, 0.3, 0.99) is None
 
 

@@ -36,6 +36,10 @@ class Clearance:
         return self.occupied == 0
 
 
+#: Cells hand_cells may test in all (the 5 mm map's hand and 10 cm approach: ~1e6).
+_MAX_CELL_TESTS = 5e7
+
+
 def hand_cells(wrist, opening: float, resolution: float, gripper: Gripper | None = None,
                pregrasp_distance: float = 0.10) -> np.ndarray:
     """Centres [m] of the map cells (edge ``resolution``, OctoMap's grid: centres at
@@ -71,6 +75,15 @@ def hand_cells(wrist, opening: float, resolution: float, gripper: Gripper | None
         raise ValueError(f"pregrasp_distance must be >= 0 m, got {pregrasp_distance!r}")
     gripper = gripper or Gripper()
     steps = max(1, int(np.ceil(pregrasp_distance / resolution)))
+    # Every step tests the cells of each box's world bounds: bound the work before
+    # allocating (a 1 um resolution would ask for petabytes).
+    per_step = sum(float(np.prod(np.floor(2 * (np.abs(np.asarray(b, float)[:3, :3]) @ np.asarray(h, float))
+                                          / resolution) + 2))
+                   for _, b, h in gripper.boxes(w, opening))
+    if per_step * (steps + 1) > _MAX_CELL_TESTS:
+        raise ValueError(f"resolution ({resolution!r} m) and pregrasp_distance ({pregrasp_distance!r} m) ask for "
+                         f"{per_step * (steps + 1):.3g} cell tests, more than {_MAX_CELL_TESTS:.0e}: use a coarser "
+                         f"resolution or a shorter pregrasp_distance")
     keys = []
     for back in np.linspace(pregrasp_distance, 0.0, steps + 1):
         pose = w.copy()
@@ -130,6 +143,8 @@ def hand_clearance(occupancy_map, wrist, opening: float, table_height: float, gr
     -------
     Clearance
     """
+    if not np.isfinite(table_height):
+        raise ValueError(f"table_height must be finite [m], got {table_height!r}")
     res = float(occupancy_map.resolution)
     c = hand_cells(wrist, opening, res, gripper, pregrasp_distance)
     c = c[c[:, 2] > table_height + 1.5 * res]

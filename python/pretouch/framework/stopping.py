@@ -24,6 +24,17 @@ def _logodds32(p: float) -> np.float32:
     return np.float32(math.log(p / (1.0 - p)))
 
 
+def _open_unit(name: str, p) -> float:
+    """``p`` as a float in (0, 1) (NaN fails), else a ValueError naming ``name``."""
+    try:
+        v = float(p)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number in (0, 1), got {p!r}") from None
+    if not (0.0 < v < 1.0):
+        raise ValueError(f"{name} must be in (0, 1), got {p!r}")
+    return v
+
+
 def _probability(logodds: np.float32) -> float:
     return 1.0 - 1.0 / (1.0 + math.exp(float(logodds)))
 
@@ -38,9 +49,7 @@ def stored_probability(p: float) -> float:
     p : float
         In (0, 1).
     """
-    if not (0.0 < p < 1.0):
-        raise ValueError(f"p must be in (0, 1), got {p!r}")
-    return _probability(_logodds32(p))
+    return _probability(_logodds32(_open_unit("p", p)))
 
 
 def hit_probability(p_before: float | None, params: MapParams | None = None) -> float:
@@ -56,7 +65,7 @@ def hit_probability(p_before: float | None, params: MapParams | None = None) -> 
     """
     params = params or MapParams()
     hit = _logodds32(params.pretouch_hit)
-    before = np.float32(0.0) if p_before is None else _logodds32(p_before)
+    before = np.float32(0.0) if p_before is None else _logodds32(_open_unit("p_before", p_before))
     return _probability(min(np.float32(before + hit), _logodds32(params.clamping_max)))
 
 
@@ -110,8 +119,9 @@ def uniform_hits_needed(k: int, q: float, threshold: float, params: MapParams | 
     docs/decisions.md F5)."""
     if not (isinstance(k, (int, np.integer)) and k >= 1):
         raise ValueError(f"k must be an integer >= 1, got {k!r}")
-    if not (0.0 < q < 1.0):
-        raise ValueError(f"q must be in (0, 1), got {q!r}")
+    q = _open_unit("q", q)
+    if not (0.0 <= threshold <= 1.0):  # NaN fails too
+        raise ValueError(f"threshold must be in [0, 1], got {threshold!r}")
     h = hit_probability(q, params)
     if q >= threshold:
         return 0
