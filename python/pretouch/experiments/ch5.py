@@ -100,6 +100,22 @@ def run_table51(output, trials: int = 10, scheduler: str | None = None, workers:
                       output, scheduler=scheduler, workers=workers, serial=serial, progress=progress)
 
 
+def cell_statistics(rs: list[dict], missing: str = "") -> tuple[dict, dict, list[int]]:
+    """The statistics one table cell's rows share (Table 5.1 and the library): ``(base,
+    counts, probes)`` with base = trials, successes, rate, its Wilson 95 % interval and the
+    mean probe count; counts = the outcome and termination counts (an empty value counted
+    as ``missing``); probes = the rows' probe counts."""
+    n = len(rs)
+    s = sum(r.get("success") == "true" for r in rs)
+    probes = [int(r["probes"]) for r in rs if r.get("probes", "") != ""]
+    lo, hi = wilson_interval(s, n)
+    base = {"trials": n, "successes": s, "rate": s / n if n else 0.0, "wilson_low": lo, "wilson_high": hi,
+            "mean_probes": float(np.mean(probes)) if probes else 0.0}
+    counts = {"outcomes": dict(Counter(r.get("outcome") or missing for r in rs)),
+              "terminations": dict(Counter(r.get("termination") or missing for r in rs))}
+    return base, counts, probes
+
+
 def summarize(rows: list[dict]) -> list[dict]:
     """Per (object, condition): trials, successes, rate with its Wilson 95 % interval,
     mean probes, the probe-count histogram, how often within 5 probes, outcome counts."""
@@ -108,18 +124,10 @@ def summarize(rows: list[dict]) -> list[dict]:
         groups.setdefault((r["object"], r["condition"], r.get("threshold") or ""), []).append(r)
     out = []
     for (obj, cond, threshold), rs in groups.items():
-        n = len(rs)
-        s = sum(r.get("success") == "true" for r in rs)
-        probes = [int(r["probes"]) for r in rs if r.get("probes", "") != ""]
-        lo, hi = wilson_interval(s, n)
+        base, counts, probes = cell_statistics(rs)
         out.append({"object": obj, "condition": cond, **({"threshold": float(threshold)} if threshold != "" else {}),
-                    "trials": n, "successes": s, "rate": s / n if n else 0.0,
-                    "wilson_low": lo, "wilson_high": hi,
-                    "mean_probes": float(np.mean(probes)) if probes else 0.0,
-                    "probe_histogram": dict(sorted(Counter(probes).items())),
-                    "within_5_probes": sum(p <= 5 for p in probes),
-                    "outcomes": dict(Counter(r.get("outcome", "") for r in rs)),
-                    "terminations": dict(Counter(r.get("termination", "") for r in rs))})
+                    **base, "probe_histogram": dict(sorted(Counter(probes).items())),
+                    "within_5_probes": sum(p <= 5 for p in probes), **counts})
     return out
 
 

@@ -20,7 +20,6 @@ Each scene runs the ``baseline`` (the original planner on the Kinect points) and
 
 from __future__ import annotations
 
-from collections import Counter
 
 import numpy as np
 
@@ -28,7 +27,7 @@ from .. import _checks
 from ..framework import FrameworkParams, SimulatedRobot, derive_seed, run_framework
 from ..world import LIBRARY, library_object, random_scene
 from ..world.gripper import GripperParams
-from .ch5 import CAMERA_TARGET, trial_scene
+from .ch5 import CAMERA_TARGET, cell_statistics, trial_scene
 from .runner import run_trials, wilson_interval
 
 __all__ = ["SCENES", "LIBRARY_CONDITIONS", "fitting_kinds", "clutter_scene", "library_trial", "library_tasks",
@@ -127,17 +126,10 @@ def summarize(rows: list[dict]) -> list[dict]:
         groups.setdefault((r["object"], r["scene"], r["condition"]), []).append(r)
     out = []
     for (obj, where, cond), rs in groups.items():
-        n = len(rs)
-        s = sum(r.get("success") == "true" for r in rs)
-        probes = [int(r["probes"]) for r in rs if r.get("probes", "") != ""]
-        lo, hi = wilson_interval(s, n)
-        out.append({"object": obj, "scene": where, "condition": cond, "trials": n, "successes": s,
-                    "rate": s / n if n else 0.0, "wilson_low": lo, "wilson_high": hi,
-                    "mean_probes": float(np.mean(probes)) if probes else 0.0,
+        base, counts, _ = cell_statistics(rs, missing="error")
+        out.append({"object": obj, "scene": where, "condition": cond, **base,
                     "target_found": sum(r.get("target_found") == "true" for r in rs),
-                    "errors": sum(bool(r.get("error")) for r in rs),
-                    "outcomes": dict(Counter(r.get("outcome") or "error" for r in rs)),
-                    "terminations": dict(Counter(r.get("termination") or "error" for r in rs))})
+                    "errors": sum(bool(r.get("error")) for r in rs), **counts})
     return out
 
 
