@@ -167,6 +167,22 @@ TEST(SimCavity, PorousMaterialLowersAndBroadensThePeak) {
   EXPECT_LT(effective_length(porous, 2e-3), effective_length(rigid, 2e-3));
 }
 
+namespace {
+
+// Feeds `amb` to `chain` in blocks of varying size (1, 4, 13, ...), at fixed distance h.
+void process_in_chunks(SignalChain& chain, const std::vector<double>& amb, double h, std::vector<double>& s,
+                       std::vector<double>& r) {
+  std::size_t i = 0, step = 1;
+  while (i < amb.size()) {
+    const std::size_t count = std::min(step, amb.size() - i);
+    chain.process(amb.data() + i, nullptr, &h, 1, count, s.data() + i, r.data() + i);
+    i += count;
+    step = step * 3 % 1000 + 1;
+  }
+}
+
+}  // namespace
+
 TEST(SimChain, SameSeedSameSamplesAndChunkingDoesNotMatter) {
   ChainConfig c;
   const std::vector<double> fk{100.0, 20000.0}, pk{1e-8, 1e-8};
@@ -175,13 +191,7 @@ TEST(SimChain, SameSeedSameSamplesAndChunkingDoesNotMatter) {
   std::vector<double> s1(amb.size()), r1(amb.size()), s2(amb.size()), r2(amb.size());
   SignalChain a(c, 77), b(c, 77);
   a.process(amb.data(), nullptr, &h, 1, amb.size(), s1.data(), r1.data());
-  std::size_t i = 0, step = 1;
-  while (i < amb.size()) {
-    const std::size_t count = std::min(step, amb.size() - i);
-    b.process(amb.data() + i, nullptr, &h, 1, count, s2.data() + i, r2.data() + i);
-    i += count;
-    step = step * 3 % 1000 + 1;
-  }
+  process_in_chunks(b, amb, h, s2, r2);
   EXPECT_EQ(s1, s2);
   EXPECT_EQ(r1, r2);
   SignalChain other(c, 78);
@@ -332,13 +342,7 @@ TEST(SimDistanceJitter, ChunkingDoesNotMatterAndTheReadingsMove) {
   std::vector<double> s1(amb.size()), r1(amb.size()), s2(amb.size()), r2(amb.size());
   SignalChain a(c, 77), b(c, 77);
   a.process(amb.data(), nullptr, &h, 1, amb.size(), s1.data(), r1.data());
-  std::size_t i = 0, step = 1;
-  while (i < amb.size()) {
-    const std::size_t count = std::min(step, amb.size() - i);
-    b.process(amb.data() + i, nullptr, &h, 1, count, s2.data() + i, r2.data() + i);
-    i += count;
-    step = step * 3 % 1000 + 1;
-  }
+  process_in_chunks(b, amb, h, s2, r2);
   EXPECT_EQ(s1, s2);
   EXPECT_EQ(r1, r2);
   // The jitter moves only the cavity: the same seed without it changes the sensing
