@@ -1,6 +1,7 @@
 """Algorithm 1's loop: every way it ends, against a scripted robot and the simulated one."""
 
 import json
+from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
@@ -390,3 +391,29 @@ def test_the_map_cloud_is_planned_as_cells_the_kinect_points_as_points(monkeypat
     assert margins == [base]
     with pytest.raises(ValueError, match="cell_margin"):
         FrameworkParams(cell_margin=1).validate()
+
+
+def test_a_grasp_whose_pregrasp_pose_is_out_of_reach_is_passed_over():
+    # F16: the execution starts at the pregrasp pose (0.1 m back along the approach), so a
+    # candidate is reachable only when that pose is too. min_reach 0.545 m puts the first
+    # plan's side grasp (wrist 0.568 m from the shoulder) in reach and its pregrasp pose
+    # (0.522 m) out of it.
+    def pregrasp(wrist):
+        w = np.array(wrist, float)
+        w[:3, 3] -= FrameworkParams().planner.pregrasp_distance * w[:3, 0]
+        return w
+
+    params = FrameworkParams(stability=grasping.stability_params(threshold=0.5), check_hand=False)
+    robots = {}
+    for on in (False, True):
+        robots[on] = ScriptedRobot(SCENE)
+        robots[on].reach = {"shoulder": (-0.6, -0.188, 0.95), "min_reach": 0.545}
+        trace = run_framework(robots[on], replace(params, reach_pregrasp=on))
+        assert trace.termination == "stable_grasp" and len(robots[on].executed) == 1
+    wrist_off, wrist_on = robots[False].executed[0], robots[True].executed[0]
+    assert grasping.reach_check(wrist_off, **robots[False].reach) == ""
+    assert "min_reach" in grasping.reach_check(pregrasp(wrist_off), **robots[False].reach)
+    assert grasping.reach_check(wrist_on, **robots[True].reach) == ""
+    assert grasping.reach_check(pregrasp(wrist_on), **robots[True].reach) == ""
+    with pytest.raises(ValueError, match="reach_pregrasp"):
+        FrameworkParams(reach_pregrasp=None).validate()

@@ -32,10 +32,11 @@ CASES = ([(kind, preset, "framework", seed) for preset, seeds in (("thesis", (0,
 def _trace(kind: str, preset: str, condition: str, seed: int) -> dict:
     robot = SimulatedRobot(trial_scene(kind, seed), seed=seed)
     params = FrameworkParams.preset(preset, condition)
-    # F15 (half a cell of planner margin on the map) came after the recording and changes
-    # plans by design; off, the loop is the recorded one, so the speed-ups stay checked
-    # against the code before them.
+    # F15 (half a cell of planner margin on the map) and F16 (the pregrasp pose's reach)
+    # came after the recording and change plans by design; off, the loop is the recorded
+    # one, so the speed-ups stay checked against the code before them.
     params.cell_margin = False
+    params.reach_pregrasp = False
     d = run_framework(robot, params).to_dict()
     d.pop("seconds")
     return json.loads(json.dumps(d, allow_nan=False))  # tuples -> lists, as in the fixture

@@ -14,7 +14,7 @@ the loop is stuck, the most certain reachable grasp is executed (F11). Before a 
 executed, its hand's path is tested against the map's occupied cells and a blocked grasp
 is passed over (F12). A round whose map cloud gives the planner no grasp replans on the
 object's Kinect points (F14), and the map's cloud is planned as cells, the hand grown by
-half a cell (F15). Every way a trial
+half a cell (F15). A grasp is reachable when its pregrasp pose is too (F16). Every way a trial
 can end is a named ``termination`` in the :class:`~pretouch.framework.trace.Trace`
 (:data:`TERMINATIONS`); no exception of the pipeline escapes :func:`run_framework`.
 """
@@ -110,6 +110,10 @@ class FrameworkParams:
         hand is tested against the cells, not their centres (docs/decisions.md F15). Map
         conditions only; the Kinect points (the baseline, F14's fallback) keep the planner's
         own margin.
+    reach_pregrasp : bool
+        A grasp counts as reachable only when its pregrasp pose is too (the execution
+        starts there: :func:`pretouch.world.grasp` refuses it otherwise); off, the grasp
+        pose alone is checked (docs/decisions.md F16). Every condition.
     plan_on_points_when_empty : bool
         When the planner finds no grasp on the map's cloud, plan that round on the
         object's segmented Kinect points instead (the original planner's input,
@@ -147,6 +151,7 @@ class FrameworkParams:
     stuck_grasp: str = "most_stable"
     check_hand: bool = True
     cell_margin: bool = True
+    reach_pregrasp: bool = True
     plan_on_points_when_empty: bool = True
     object_margin: float = 0.02
     exclude_other_objects: bool = True
@@ -173,6 +178,8 @@ class FrameworkParams:
             raise ValueError(f"check_hand must be a bool, got {self.check_hand!r}")
         if not isinstance(self.cell_margin, (bool, np.bool_)):
             raise ValueError(f"cell_margin must be a bool, got {self.cell_margin!r}")
+        if not isinstance(self.reach_pregrasp, (bool, np.bool_)):
+            raise ValueError(f"reach_pregrasp must be a bool, got {self.reach_pregrasp!r}")
         if not isinstance(self.plan_on_points_when_empty, (bool, np.bool_)):
             raise ValueError(f"plan_on_points_when_empty must be a bool, got {self.plan_on_points_when_empty!r}")
         if self.cloud not in ("map", "kinect"):
@@ -249,6 +256,13 @@ def object_cloud(cloud, table_height: float, footprint: np.ndarray, resolution: 
         d_other, _ = cKDTree(np.asarray(other_points, float)[:, :2]).query(c[idx, :2])
         keep[idx[d_other < d_own]] = False
     return c[keep], p[keep]
+
+
+def _reachable(g, reach: dict, pregrasp: bool) -> bool:
+    """The grasp's wrist, and with ``pregrasp`` its pregrasp pose, within the arm's reach
+    (docs/decisions.md F16): the robot moves to the pregrasp pose before the approach."""
+    return grasping.reach_check(g.wrist, **reach) == "" and (
+        not pregrasp or grasping.reach_check(g.pregrasp, **reach) == "")
 
 
 def _contact(c) -> dict:
@@ -421,7 +435,7 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                         best=_grasp(plan.grasps[0]) if len(plan.grasps) else None, source="kinect_points")
         if not len(plan.grasps):
             return trace.finish("no_candidate", "the planner returned no grasp")
-        reachable = [g for g in plan.grasps if grasping.reach_check(g.wrist, **robot.reach) == ""]
+        reachable = [g for g in plan.grasps if _reachable(g, robot.reach, params.reach_pregrasp)]
         if observe:
             g0 = (reachable or plan.grasps)[0]
             observe("plan", round=trace.rounds, pca_box=box_corners(grasping.find_object_box(obj)),
