@@ -5,6 +5,10 @@ timings) recorded with the code before those changes (the whole map's probabilis
 filtered in numpy, a planner search over every point at every pose); every trial must come
 out identical, event for event and float for float. Regenerate only from a tree whose
 answers are known good: ``python tests/python/test_trial_rounds.py --record``.
+
+The press of the recording is the library's earlier one-litre model (:func:`recorded_press`,
+every part fixed); the test builds the scenes with it, so the comparison stays one of the
+same code paths on the same input.
 """
 
 from __future__ import annotations
@@ -19,6 +23,7 @@ import pytest
 from pretouch.experiments.ch5 import trial_scene
 from pretouch.framework import FrameworkParams, SimulatedRobot, object_cloud, run_framework
 from pretouch.mapping import MapParams, OccupancyMap
+from pretouch.world import objects as world_objects
 
 FIXTURE = os.path.join(os.path.dirname(__file__), "fixtures", "framework_traces.json")
 # (object, preset, condition, seed): both objects, both presets, the framework (the bottle
@@ -27,6 +32,25 @@ CASES = ([(kind, preset, "framework", seed) for preset, seeds in (("thesis", (0,
           for kind in ("coffee_press", "juice_bottle") for seed in seeds]
          + [(kind, "thesis", cond, seed) for cond in ("baseline", "map_no_probe")
             for kind in ("coffee_press", "juice_bottle") for seed in (0, 1)])
+
+
+def recorded_press() -> world_objects.ObjectSpec:
+    """The coffee press the fixture was recorded on: a 90 mm x 150 mm glass beaker on an
+    opaque base, a steel lid, a plastic knob and handle, every part fixed."""
+    from pretouch.world.objects import _w, material
+
+    o = world_objects.ObjectSpec("coffee_press", mass=0.55)
+    o.add("base", _w.make_cylinder(0.05, 0.015, 40), material("plastic"))
+    o.add("beaker", _w.make_cylinder(0.045, 0.15, 40), material("glass"), (0, 0, 0.015))
+    o.add("lid", _w.make_cylinder(0.048, 0.02, 40), material("steel"), (0, 0, 0.165))
+    o.add("knob", _w.make_cylinder(0.008, 0.04, 16), material("plastic"), (0, 0, 0.185))
+    o.add("handle", _w.make_box(0.015, 0.02, 0.11), material("plastic"), (0.0575, 0, 0.04))
+    return o
+
+
+@pytest.fixture(autouse=True)
+def _the_recorded_press(monkeypatch):
+    monkeypatch.setitem(world_objects.LIBRARY, "coffee_press", recorded_press)
 
 
 def _trace(kind: str, preset: str, condition: str, seed: int) -> dict:
@@ -157,6 +181,7 @@ def test_object_cloud_of_a_map_is_object_cloud_of_its_whole_cloud():
 if __name__ == "__main__" and sys.argv[1:] == ["--record"]:
     import subprocess
 
+    world_objects.LIBRARY["coffee_press"] = recorded_press
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
     out = {"provenance": f"run_framework traces (seconds removed) recorded with the code of commit {commit} by "
                          "python tests/python/test_trial_rounds.py --record",
