@@ -63,6 +63,9 @@ def _trace(kind: str, preset: str, condition: str, seed: int) -> dict:
     params.reach_pregrasp = False
     d = run_framework(robot, params).to_dict()
     d.pop("seconds")
+    for e in d["events"]:  # what the pads touched came after the recording
+        if e["kind"] == "execute":
+            e.pop("held", None)
     return json.loads(json.dumps(d, allow_nan=False))  # tuples -> lists, as in the fixture
 
 

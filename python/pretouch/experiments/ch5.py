@@ -25,7 +25,7 @@ from ..world import Scene
 from ..world.scene import ObjectEntry
 from .runner import run_trials, wilson_interval
 
-__all__ = ["OBJECTS", "THESIS_TABLE51", "trial_scene", "table51_trial", "table51_tasks", "run_table51",
+__all__ = ["OBJECTS", "THESIS_TABLE51", "trial_scene", "table51_trial", "held_parts", "table51_tasks", "run_table51",
            "summarize", "report", "plot_table51", "write_table51", "write_threshold_sweep"]
 
 #: Table 5.1's objects: the thesis's name -> the library kind.
@@ -74,7 +74,14 @@ def table51_trial(config: dict, seed: int) -> dict:
     e = scene.objects[0]
     return {"x": round(e.x, 5), "y": round(e.y, 5), "yaw_deg": round(e.yaw_deg, 3),
             "termination": trace.termination, "outcome": trace.outcome, "success": trace.success,
-            "probes": trace.probes, "rounds": trace.rounds, "detail": trace.detail[:200]}
+            "probes": trace.probes, "rounds": trace.rounds, "held": held_parts(trace), "detail": trace.detail[:200]}
+
+
+def held_parts(trace) -> str:
+    """What the executed grasp's pads touched, "left/right" part names ("" when nothing was
+    executed): the press's successes are only worth counting if they hold its body."""
+    ex = [e for e in trace.events if e["kind"] == "execute"]
+    return "/".join(ex[-1].get("held", ("", ""))) if ex else ""
 
 
 def table51_tasks(trials: int, objects=("coffee_press", "juice_bottle"), conditions=CONDITIONS,
@@ -112,8 +119,15 @@ def cell_statistics(rs: list[dict], missing: str = "") -> tuple[dict, dict, list
     base = {"trials": n, "successes": s, "rate": s / n if n else 0.0, "wilson_low": lo, "wilson_high": hi,
             "mean_probes": float(np.mean(probes)) if probes else 0.0}
     counts = {"outcomes": dict(Counter(r.get("outcome") or missing for r in rs)),
-              "terminations": dict(Counter(r.get("termination") or missing for r in rs))}
+              "terminations": dict(Counter(r.get("termination") or missing for r in rs)),
+              "held_by_successes": dict(Counter(_part_pair(r.get("held", "")) for r in rs if r.get("success") == "true"))}
     return base, counts, probes
+
+
+def _part_pair(held: str) -> str:
+    """"knob/knob" -> "knob"; "beaker/handle" stays; "" -> "unknown" (a row without it)."""
+    parts = [p for p in held.split("/") if p]
+    return "/".join(dict.fromkeys(parts)) if parts else "unknown"
 
 
 def summarize(rows: list[dict]) -> list[dict]:
@@ -134,18 +148,19 @@ def summarize(rows: list[dict]) -> list[dict]:
 def report(summary: list[dict]) -> str:
     """Markdown table of :func:`summarize`'s rows with the thesis's Table 5.1 beside them."""
     lines = ["| object | condition | s_t | trials | success | rate [Wilson 95 %] | mean probes | probes: trials "
-             "| within 5 | terminations | outcomes | thesis |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| within 5 | terminations | outcomes | successes held | thesis |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for s in summary:
         probes, n, ok = THESIS_TABLE51.get(s["object"], (None, None, None))
         thesis = f"{ok}/{n} ({100 * ok / n:.0f} %), {probes} probes" if s["condition"] == "framework" and n else ""
         outcomes = ", ".join(f"{k} {v}" for k, v in sorted(s["outcomes"].items()))
         terms = ", ".join(f"{k} {v}" for k, v in sorted(s["terminations"].items()))
         hist = " ".join(f"{k}:{v}" for k, v in s["probe_histogram"].items())
+        held = ", ".join(f"{k} {v}" for k, v in sorted(s["held_by_successes"].items()))
         st = f"{s['threshold']:g}" if "threshold" in s else ""
         lines.append(f"| {s['object']} | {s['condition']} | {st} | {s['trials']} | {s['successes']} | "
                      f"{100 * s['rate']:.0f} % [{100 * s['wilson_low']:.0f}, {100 * s['wilson_high']:.0f}] | "
-                     f"{s['mean_probes']:.2f} | {hist} | {s['within_5_probes']} | {terms} | {outcomes} | {thesis} |")
+                     f"{s['mean_probes']:.2f} | {hist} | {s['within_5_probes']} | {terms} | {outcomes} | {held} | {thesis} |")
     return "\n".join(lines) + "\n"
 
 

@@ -27,7 +27,7 @@ from .. import _checks
 from ..framework import FrameworkParams, SimulatedRobot, derive_seed, run_framework
 from ..world import LIBRARY, library_object, random_scene
 from ..world.gripper import GripperParams
-from .ch5 import CAMERA_TARGET, cell_statistics, trial_scene
+from .ch5 import CAMERA_TARGET, cell_statistics, held_parts, trial_scene
 from .runner import run_trials, wilson_interval
 
 __all__ = ["SCENES", "LIBRARY_CONDITIONS", "fitting_kinds", "clutter_scene", "library_trial", "library_tasks",
@@ -97,7 +97,7 @@ def library_trial(config: dict, seed: int) -> dict:
     return {"objects": len(scene.objects), "x": round(target.x, 5), "y": round(target.y, 5),
             "yaw_deg": round(target.yaw_deg, 3), "target_found": bool(found), "termination": trace.termination,
             "outcome": trace.outcome, "success": trace.success, "probes": trace.probes, "rounds": trace.rounds,
-            "detail": trace.detail[:200]}  # no wall times: the table is the same bytes on any cluster
+            "held": held_parts(trace), "detail": trace.detail[:200]}  # no wall times: the table is the same bytes on any cluster
 
 
 def library_tasks(trials: int, objects=None, scenes=SCENES, conditions=LIBRARY_CONDITIONS, preset: str = "thesis",

@@ -551,7 +551,7 @@ def _execute(robot, g, trace: Trace, clock: _Clock, termination: str) -> None:
         out = robot.execute(g)
     if clock.observe:
         clock.observe("execute", wrist=np.asarray(g.wrist, float), opening=float(g.opening), outcome=out.outcome)
-    trace.event("execute", grasp=_grasp(g), outcome=out.outcome, reason=out.reason)
+    trace.event("execute", grasp=_grasp(g), outcome=out.outcome, reason=out.reason, held=list(out.held))
     trace.finish(termination, "", outcome=out.outcome)
 
 

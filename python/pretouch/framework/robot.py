@@ -124,6 +124,9 @@ class GraspOutcome:
 
     outcome: str
     reason: str
+    #: The parts the left and right pads touched ("" where none, or where the robot cannot
+    #: tell: a real robot may report nothing here).
+    held: tuple[str, str] = ("", "")
 
     @property
     def success(self) -> bool:
@@ -232,4 +235,4 @@ class SimulatedRobot:
     def execute(self, grasp) -> GraspOutcome:
         r = world_grasp(self.world, np.asarray(grasp.wrist, float), self.target,
                         opening=min(float(grasp.opening), 0.09), shoulder=self.reach["shoulder"])
-        return GraspOutcome(str(r.outcome), str(r.reason))
+        return GraspOutcome(str(r.outcome), str(r.reason), (str(r.part_left), str(r.part_right)))
