@@ -245,11 +245,19 @@ and part (n,).)doc")
             for (std::size_t i = 0; i < parts.size(); ++i) {
               const std::string where = name + ".parts[" + std::to_string(i) + "]";
               py::tuple p = parts[i].cast<py::tuple>();
-              if (p.size() != 4) throw std::invalid_argument(where + " must be (name, vertices, triangles, material)");
+              if (p.size() != 4 && p.size() != 5)
+                throw std::invalid_argument(where + " must be (name, vertices, triangles, material[, fixed])");
               Part part;
               part.name = p[0].cast<std::string>();
               part.mesh = mesh_arg(p[1], p[2], where);
               part.material = p[3].cast<Material>();
+              if (p.size() == 5) {
+                // A strict bool: a stray number or string here is a mistake, not a flag.
+                if (!py::isinstance<py::bool_>(p[4]))
+                  throw std::invalid_argument(where + ".fixed must be a bool, got " +
+                                              py::repr(p[4]).cast<std::string>());
+                part.fixed = p[4].cast<bool>();
+              }
               o.parts.push_back(std::move(part));
             }
             return w.add_object(std::move(o));
@@ -263,6 +271,22 @@ and part (n,).)doc")
       .def("object_pose", [](const World& w, int i) { return pose_out(w.object(i).pose); }, py::arg("index"))
       .def("object_mass", [](const World& w, int i) { return w.object(i).mass; }, py::arg("index"))
       .def("part_count", [](const World& w, int i) { return w.object(i).parts.size(); }, py::arg("index"))
+      .def(
+          "part_name",
+          [](const World& w, int o, int p) {
+            const Object& ob = w.object(o);
+            if (p < 0 || p >= static_cast<int>(ob.parts.size())) pretouch::fail_argument("part", "a valid part index", p);
+            return ob.parts[static_cast<std::size_t>(p)].name;
+          },
+          py::arg("object"), py::arg("part"))
+      .def(
+          "part_fixed",
+          [](const World& w, int o, int p) {
+            const Object& ob = w.object(o);
+            if (p < 0 || p >= static_cast<int>(ob.parts.size())) pretouch::fail_argument("part", "a valid part index", p);
+            return ob.parts[static_cast<std::size_t>(p)].fixed;
+          },
+          py::arg("object"), py::arg("part"), "Whether the part is rigidly attached to its object's body.")
       .def("material", [](const World& w, int o, int p) { return w.material(o, p); }, py::arg("object"),
            py::arg("part"))
       .def("world_mesh", [](const World& w, int o, int p) { return mesh_out(w.world_mesh(o, p)); },
@@ -446,7 +470,7 @@ and part (n,).)doc")
 
   py::class_<GraspResult>(m, "GraspResult", "What a grasp did. Points [m], normals unit, world frame.")
       .def_property_readonly("outcome", [](const GraspResult& r) { return std::string(to_string(r.outcome)); },
-                             "'success', 'unreachable', 'collision', 'miss', 'slip' or 'crushed'")
+                             "'success', 'unreachable', 'collision', 'miss', 'slip', 'crushed' or 'loose_part'")
       .def_property_readonly("success", [](const GraspResult& r) { return r.outcome == GraspOutcome::Success; })
       .def_readonly("reason", &GraspResult::reason)
       .def_readonly("object", &GraspResult::object)
@@ -460,6 +484,12 @@ and part (n,).)doc")
       .def_readonly("friction", &GraspResult::friction)
       .def_readonly("normal_force", &GraspResult::normal_force, "[N]")
       .def_readonly("squeeze", &GraspResult::squeeze, "[m]")
+      .def_readonly("part_left", &GraspResult::part_left,
+                    "name of the part the left pad touches ('table' for the table), '' without a contact")
+      .def_readonly("part_right", &GraspResult::part_right,
+                    "name of the part the right pad touches ('table' for the table), '' without a contact")
+      .def_readonly("part_index_left", &GraspResult::part_index_left, "its part index, -1 without a contact")
+      .def_readonly("part_index_right", &GraspResult::part_index_right, "its part index, -1 without a contact")
       .def_property_readonly("collision_box", [](const GraspResult& r) { return r.collision.box; })
       .def_property_readonly("collision_object", [](const GraspResult& r) -> py::object {
         return r.collision.hit ? py::object(py::int_(r.collision.object)) : py::object(py::none());

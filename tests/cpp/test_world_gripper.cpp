@@ -179,3 +179,86 @@ TEST(WorldGripper, CollisionShortcutsGiveThePlainTestsAnswer) {
   EXPECT_GT(hits, 300);
   EXPECT_GT(misses, 300);
 }
+
+namespace {
+// A 6 x 6 x 20 cm column of two parts: "body" (z 0-0.1 m, fixed) and "cap" (z 0.1-0.2 m),
+// the cap fixed or not.
+int add_capped(World& w, bool cap_fixed, double mass) {
+  Object o;
+  o.name = "capped";
+  o.mass = mass;
+  o.pose = Eigen::Isometry3d(Eigen::Translation3d(0.0, 0.0, kTableTop));
+  o.parts.push_back({"body", make_box(0.06, 0.06, 0.1), Material()});
+  TriangleMesh cap = make_box(0.06, 0.06, 0.1);
+  for (std::size_t v = 0; v < cap.vertex_count(); ++v) cap.vertices[3 * v + 2] += 0.1;
+  o.parts.push_back({"cap", std::move(cap), Material(), cap_fixed});
+  return w.add_object(o);
+}
+}  // namespace
+
+TEST(WorldGripper, ResultNamesThePartEachPadHolds) {
+  World w = table_world();
+  const int obj = add_capped(w, true, 0.2);
+  const GraspResult low = execute_grasp(w, Gripper(), side_wrist(-0.035, 0.0, kTableTop + 0.05), obj);
+  EXPECT_EQ(low.outcome, GraspOutcome::Success) << low.reason;
+  EXPECT_EQ(low.part_left, "body");
+  EXPECT_EQ(low.part_right, "body");
+  EXPECT_EQ(low.part_index_left, 0);
+  const GraspResult high = execute_grasp(w, Gripper(), side_wrist(-0.035, 0.0, kTableTop + 0.15), obj);
+  EXPECT_EQ(high.part_left, "cap");
+  EXPECT_EQ(high.part_index_right, 1);
+  // Nothing between the pads: no contact, no part.
+  const GraspResult miss = execute_grasp(w, Gripper(), side_wrist(-0.035, 0.3, kTableTop + 0.05), obj);
+  EXPECT_EQ(miss.outcome, GraspOutcome::Miss);
+  EXPECT_EQ(miss.part_left, "");
+  EXPECT_EQ(miss.part_index_right, -1);
+  // Stopped before closing (a collision): no contact either.
+  const GraspResult low_hit = execute_grasp(w, Gripper(), side_wrist(-0.035, 0.0, kTableTop + 0.01), obj);
+  EXPECT_EQ(low_hit.outcome, GraspOutcome::Collision);
+  EXPECT_EQ(low_hit.part_right, "");
+}
+
+TEST(WorldGripper, GraspOnALoosePartComesAwayAndOnAFixedOneIsUnchanged) {
+  EXPECT_STREQ(to_string(GraspOutcome::LoosePart), "loose_part");
+  // Light (held) and heavy (slips): the loose cap is a LoosePart whatever friction would
+  // do, because it is tested before the cone and the lift; the fixed body gives exactly the
+  // outcome of the same column with a fixed cap.
+  for (double mass : {0.2, 10.0}) {
+    World loose = table_world(), rigid = table_world();
+    const int a = add_capped(loose, false, mass), b = add_capped(rigid, true, mass);
+    const GraspResult on_cap = execute_grasp(loose, Gripper(), side_wrist(-0.035, 0.0, kTableTop + 0.15), a);
+    EXPECT_EQ(on_cap.outcome, GraspOutcome::LoosePart) << on_cap.reason;
+    EXPECT_NE(on_cap.reason.find("both pads hold 'cap'"), std::string::npos) << on_cap.reason;
+    EXPECT_NEAR(on_cap.width, 0.06, 1e-5);  // the contacts are reported as for any closed grasp
+    EXPECT_EQ(execute_grasp(rigid, Gripper(), side_wrist(-0.035, 0.0, kTableTop + 0.15), b).outcome,
+              mass > 1.0 ? GraspOutcome::Slip : GraspOutcome::Success);
+    const GraspResult on_body = execute_grasp(loose, Gripper(), side_wrist(-0.035, 0.0, kTableTop + 0.05), a);
+    const GraspResult reference = execute_grasp(rigid, Gripper(), side_wrist(-0.035, 0.0, kTableTop + 0.05), b);
+    EXPECT_EQ(on_body.outcome, reference.outcome) << on_body.reason;
+    EXPECT_EQ(on_body.reason, reference.reason);
+  }
+}
+
+TEST(WorldGripper, OnePadOnALoosePartIsEnough) {
+  // Two 3 cm halves side by side across the closing direction: the left pad (+y) meets the
+  // loose "lid" half, the right pad the fixed "body" half.
+  World w = table_world();
+  Object o;
+  o.name = "halves";
+  o.pose = Eigen::Isometry3d(Eigen::Translation3d(0.0, 0.0, kTableTop));
+  TriangleMesh left = make_box(0.06, 0.03, 0.2), right = make_box(0.06, 0.03, 0.2);
+  for (std::size_t v = 0; v < left.vertex_count(); ++v) {
+    left.vertices[3 * v + 1] += 0.015;
+    right.vertices[3 * v + 1] -= 0.015;
+  }
+  o.parts.push_back({"body", std::move(right), Material()});
+  o.parts.push_back({"lid", std::move(left), Material(), false});
+  const int obj = w.add_object(o);
+  const GraspResult r = execute_grasp(w, Gripper(), side_wrist(-0.035, 0.0, kTableTop + 0.1), obj);
+  EXPECT_EQ(r.outcome, GraspOutcome::LoosePart) << r.reason;
+  EXPECT_EQ(r.part_left, "lid");
+  EXPECT_EQ(r.part_right, "body");
+  EXPECT_NE(r.reason.find("the left pad holds 'lid', which is not fixed to the body: it comes away"),
+            std::string::npos)
+      << r.reason;
+}

@@ -78,6 +78,7 @@ const char* to_string(GraspOutcome o) {
     case GraspOutcome::Miss: return "miss";
     case GraspOutcome::Slip: return "slip";
     case GraspOutcome::Crushed: return "crushed";
+    case GraspOutcome::LoosePart: return "loose_part";
   }
   return "?";
 }
@@ -309,6 +310,13 @@ GraspResult execute_grasp(const World& world, const Gripper& gripper, const Eige
   // 3. close
   const Contact cl = pad_contact(world, gripper.params(), gp, wrist, true);
   const Contact cr = pad_contact(world, gripper.params(), gp, wrist, false);
+  const auto label = [&](const Contact& c, std::string& name, int& index) {
+    if (!c.found) return;
+    index = c.part;
+    name = c.object == kTable ? "table" : world.object(c.object).parts[static_cast<std::size_t>(c.part)].name;
+  };
+  label(cl, r.part_left, r.part_index_left);
+  label(cr, r.part_right, r.part_index_right);
   if (!cl.found || !cr.found) {
     r.outcome = GraspOutcome::Miss;
     r.reason = "nothing between the pads";
@@ -332,7 +340,26 @@ GraspResult execute_grasp(const World& world, const Gripper& gripper, const Eige
   r.friction = std::min(ml.friction, mr.friction);
   r.normal_force = gp.effort;
   r.squeeze = gp.effort / ml.stiffness + gp.effort / mr.stiffness;
-  // 4. friction cone: the force each pad can push along the contact line must lie in the
+  // 4. loose part: lifting a part that only rests on (or slides in) the body lifts that
+  //    part alone, whatever the friction would hold, so this comes before the cone and
+  //    lift tests.
+  const Object& held = world.object(target);
+  const bool loose_l = !held.parts[static_cast<std::size_t>(cl.part)].fixed;
+  const bool loose_r = !held.parts[static_cast<std::size_t>(cr.part)].fixed;
+  if (loose_l || loose_r) {
+    r.outcome = GraspOutcome::LoosePart;
+    if (loose_l && loose_r && cl.part == cr.part)
+      s << "both pads hold '" << r.part_left << "', which is not fixed to the body: it comes away";
+    else if (loose_l && loose_r)
+      s << "the left pad holds '" << r.part_left << "' and the right pad '" << r.part_right
+        << "', neither fixed to the body: they come away";
+    else
+      s << "the " << (loose_l ? "left" : "right") << " pad holds '" << (loose_l ? r.part_left : r.part_right)
+        << "', which is not fixed to the body: it comes away";
+    r.reason = s.str();
+    return r;
+  }
+  // 5. friction cone: the force each pad can push along the contact line must lie in the
   //    cone about the inward normal (-n) at that contact.
   const Eigen::Vector3d line = cr.point - cl.point;  // left pad pushes the object along +line
   const double len = line.norm();
@@ -347,7 +374,7 @@ GraspResult execute_grasp(const World& world, const Gripper& gripper, const Eige
     r.reason = s.str();
     return r;
   }
-  // 5. squeeze
+  // 6. squeeze
   const double crush = std::min(ml.crush_force, mr.crush_force);
   if (gp.effort > crush) {
     r.outcome = GraspOutcome::Crushed;
@@ -355,7 +382,7 @@ GraspResult execute_grasp(const World& world, const Gripper& gripper, const Eige
     r.reason = s.str();
     return r;
   }
-  // 6. lift
+  // 7. lift
   const double weight = world.object(target).mass * gp.gravity;
   const double hold = 2.0 * r.friction * gp.effort;
   if (hold < weight) {

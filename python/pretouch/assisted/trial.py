@@ -56,7 +56,7 @@ class TrialRecord:
     success : bool
     outcome : str
         The grasp's outcome ("success", "unreachable", "collision", "miss", "slip",
-        "crushed"), or "no_cluster" / "no_grasp" when perception or planning gave nothing.
+        "crushed", "loose_part"), or "no_cluster" / "no_grasp" when perception or planning gave nothing.
     reason : str
     n_probes : int
     n_points : int

@@ -120,7 +120,7 @@ class ProbeResult:
 @dataclass
 class GraspOutcome:
     """A grasp execution: ``outcome`` in {"success", "unreachable", "collision", "miss",
-    "slip", "crushed"} (:func:`pretouch.world.grasp`), ``reason`` in words."""
+    "slip", "crushed", "loose_part"} (:func:`pretouch.world.grasp`), ``reason`` in words."""
 
     outcome: str
     reason: str

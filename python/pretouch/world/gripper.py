@@ -1,9 +1,11 @@
 """The PR2-like gripper: geometry, collision, reach and grasp outcome (C++ core).
 
 Wrist frame: x = approach, y = closing (left finger +y), docs/reference.md section 4 dimensions;
-opening up to 0.09 m. :func:`grasp` runs reach -> approach sweep -> close -> friction cone
--> squeeze -> lift and reports ``outcome`` in {"success", "unreachable", "collision",
-"miss", "slip", "crushed"} with a ``reason``; thresholds in ``docs/world.md``.
+opening up to 0.09 m. :func:`grasp` runs reach -> approach sweep -> close -> loose part
+-> friction cone -> squeeze -> lift and reports ``outcome`` in {"success", "unreachable",
+"collision", "miss", "slip", "crushed", "loose_part"} with a ``reason``; thresholds in
+``docs/world.md``. ``"loose_part"``: a pad holds a part that is not fixed to the object's
+body (:class:`~pretouch.world.objects.PartSpec` ``fixed=False``, e.g. a press's knob or lid).
 """
 
 from __future__ import annotations
@@ -19,8 +21,10 @@ Reachability = _w.Reachability
 #: What :func:`grasp` returns (a bound C++ class): ``outcome``, ``success``, ``reason``,
 #: ``object``, ``width`` [m], ``contact_left``/``contact_right`` [m] and
 #: ``normal_left``/``normal_right`` (3,), ``cone_angle_left``/``cone_angle_right`` [rad],
-#: ``friction``, ``normal_force`` [N], ``squeeze`` [m], ``collision_box``,
-#: ``collision_object`` (None without a collision).
+#: ``friction``, ``normal_force`` [N], ``squeeze`` [m], ``part_left``/``part_right`` (the
+#: name of the part each pad's contact lies on, "table" for the table, "" when that pad
+#: found no contact), ``part_index_left``/``part_index_right`` (that part's index, -1
+#: without a contact), ``collision_box``, ``collision_object`` (None without a collision).
 GraspResult = _w.GraspResult
 
 _GRIPPER = GripperParams()

@@ -19,12 +19,18 @@ from .materials import Material, material
 
 @dataclass
 class PartSpec:
-    """One part: name, vertices (V, 3) [m] and triangles (T, 3) in the object frame, material."""
+    """One part: name, vertices (V, 3) [m] and triangles (T, 3) in the object frame, material.
+
+    ``fixed`` is True for a part rigidly attached to the object's body; False for one that
+    comes away when lifted by itself (a press's plunger knob, a lid resting on its beaker):
+    a grasp that holds it ends ``"loose_part"`` (:func:`pretouch.world.grasp`).
+    """
 
     name: str
     vertices: np.ndarray
     triangles: np.ndarray
     material: Material
+    fixed: bool = True
 
 
 @dataclass
@@ -36,16 +42,28 @@ class ObjectSpec:
     mass: float = 0.2
 
     def add(self, name: str, mesh: tuple[np.ndarray, np.ndarray], mat: Material,
-            offset=(0.0, 0.0, 0.0)) -> "ObjectSpec":
+            offset=(0.0, 0.0, 0.0), fixed: bool = True) -> "ObjectSpec":
+        """Appends a part: ``mesh`` (vertices (V, 3) [m], triangles (T, 3)) moved by
+        ``offset`` (3,) [m], of material ``mat``; ``fixed`` as in :class:`PartSpec`.
+
+        Raises
+        ------
+        ValueError
+            If ``fixed`` is not a bool.
+        """
+        if not isinstance(fixed, (bool, np.bool_)):
+            raise ValueError(f"fixed must be a bool, got {fixed!r}")
         v, t = mesh
-        self.parts.append(PartSpec(name, np.asarray(v, float) + np.asarray(offset, float), np.asarray(t), mat))
+        self.parts.append(PartSpec(name, np.asarray(v, float) + np.asarray(offset, float), np.asarray(t), mat,
+                                   bool(fixed)))
         return self
 
     def scaled(self, s: float) -> "ObjectSpec":
+        """A copy with every length times ``s`` (> 0) and the mass times ``s**3``."""
         if not (np.isfinite(s) and s > 0):
             raise ValueError(f"scale must be finite and > 0, got {s}")
-        return ObjectSpec(self.kind, [PartSpec(p.name, p.vertices * s, p.triangles, p.material) for p in self.parts],
-                          self.mass * s ** 3)
+        return ObjectSpec(self.kind, [PartSpec(p.name, p.vertices * s, p.triangles, p.material, p.fixed)
+                                      for p in self.parts], self.mass * s ** 3)
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Axis-aligned bounds (min, max) [m] of all parts in the object frame."""

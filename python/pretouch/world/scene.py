@@ -182,7 +182,8 @@ class Scene:
             pose = object_pose(entry.x, entry.y, self.table_height + entry.lift, entry.yaw_deg)
             try:
                 world.add_object(entry.name, pose,
-                                 [(p.name, p.vertices, p.triangles, p.material) for p in spec.parts], spec.mass)
+                                 [(p.name, p.vertices, p.triangles, p.material, bool(p.fixed))
+                                  for p in spec.parts], spec.mass)
             except ValueError as e:
                 raise SceneError(f"objects[{i}]: {e}") from None
         return world

@@ -17,11 +17,14 @@
 ///  3. close: each pad's face is sampled by pad_rays_x x pad_rays_z rays along the closing
 ///     direction; nothing between the pads is a Miss, as is closing on another object than
 ///     the target; the contact is the patch of rays within contact_tolerance of the first;
-///  4. friction cone: the line joining the two contacts must lie within atan(mu) of each
+///  4. loose part: a pad whose contact part is not fixed (Part::fixed) holds a part that
+///     comes away from the body when lifted (a press's plunger knob, its resting lid):
+///     LoosePart;
+///  5. friction cone: the line joining the two contacts must lie within atan(mu) of each
 ///     contact's inward normal (mu = the lower of the two parts' friction); else Slip;
-///  5. squeeze: the gripper closes to `effort`; effort above either part's crush_force is
+///  6. squeeze: the gripper closes to `effort`; effort above either part's crush_force is
 ///     Crushed;
-///  6. lift: held when 2 mu effort >= m g (translation) and the weight's torque about the
+///  7. lift: held when 2 mu effort >= m g (translation) and the weight's torque about the
 ///     contact axis <= 2 mu effort torsion_radius (rotation); else Slip.
 
 #include <Eigen/Core>
@@ -87,7 +90,7 @@ struct Collision {
   int part = -1;
 };
 
-enum class GraspOutcome { Success, Unreachable, Collision, Miss, Slip, Crushed };
+enum class GraspOutcome { Success, Unreachable, Collision, Miss, Slip, Crushed, LoosePart };
 const char* to_string(GraspOutcome outcome);
 
 struct GraspResult {
@@ -101,6 +104,12 @@ struct GraspResult {
   double friction = 0.0;          ///< mu used
   double normal_force = 0.0;      ///< [N]
   double squeeze = 0.0;           ///< [m] pad indentation effort / stiffness (both sides)
+  /// Name of the part each pad's contact lies on ("table" for the table), "" when that pad
+  /// found no contact (the grasp stopped before closing, or nothing lies before the pad).
+  std::string part_left, part_right;
+  /// Index of that part in its object's parts (0 for the table), -1 without a contact; its
+  /// object is `object` when both pads are on the target.
+  int part_index_left = -1, part_index_right = -1;
   Collision collision;
 };
 

@@ -34,6 +34,10 @@ struct Part {
   std::string name;
   TriangleMesh mesh;  ///< in the object frame [m]
   Material material;
+  /// true: rigidly attached to the object's body; false: a part that comes away when
+  /// lifted by itself, e.g. a press's plunger knob or a lid resting on its beaker (a grasp
+  /// on it is GraspOutcome::LoosePart, gripper.hpp).
+  bool fixed = true;
 };
 
 /// An object: parts that move together.
