@@ -272,8 +272,8 @@ def test_command_line(tmp_path, capsys):
 def test_coffee_press_scene_parts_and_shadow():
     # Thesis chapter 5's press (scenes/coffee_press.toml, at (0.05, 0)): its glass beaker
     # returns nothing, so the opaque parts (base with handle, lid, knob) come out as
-    # separate clusters around the press's axis, and the beaker's footprint is a shadow.
-    from pretouch.world import KinectCamera
+    # separate clusters around the press's axis, and the press's footprint is a shadow.
+    from pretouch.world import KinectCamera, library_object
     from pretouch.world.scene import load_scene
     from pathlib import Path
 
@@ -287,6 +287,12 @@ def test_coffee_press_scene_parts_and_shadow():
         assert np.hypot(c[0] - 0.05, c[1]) < 0.07
     sh = find_table_shadows(frame.points, seg)
     w = [c.points @ r.T + t for c in sh.clusters]
-    under = [np.sum(np.hypot(p[:, 0] - 0.05, p[:, 1]) < 0.045) for p in w]
-    assert max(under) >= 0.8 * np.pi * 0.045 ** 2 / 0.005 ** 2
+    # The table under the base is hidden, so no table point lies within observed_radius of
+    # a node nearer the axis than the base's radius less observed_radius: that whole disk
+    # is shadow, in one cluster. A 5 mm lattice puts within 10 % of the disk's area / res^2
+    # nodes in it (a 6-node radius), whatever its offset.
+    base = [p for p in library_object("coffee_press").parts if p.name == "base"][0]
+    r_in = np.hypot(base.vertices[:, 0], base.vertices[:, 1]).max() - ShadowParams().observed_radius
+    under = [np.sum(np.hypot(p[:, 0] - 0.05, p[:, 1]) < r_in) for p in w]
+    assert max(under) >= 0.9 * np.pi * r_in ** 2 / ShadowParams().resolution ** 2
     assert sh.clusters[int(np.argmax(under))].object_distance < 0.01

@@ -86,14 +86,31 @@ def _bottle(kind, r, body_h, shoulder_h, neck_r, neck_h, cap_h, label_z, label_h
 
 
 def coffee_press() -> ObjectSpec:
-    """A 350 ml French press: glass beaker (transparent) on an opaque base, opaque handle,
-    steel lid (specular)."""
+    """A 350 ml (3-cup) French press, 0.55 kg, 0.18 m tall.
+
+    Parts (object frame, z up from the table, every cylinder on the z axis):
+
+    - ``base``: plastic cylinder, radius 0.040 m, 0.015 m high, at z 0;
+    - ``beaker``: glass (transparent) cylinder, radius 0.0375 m, 0.120 m high, at z 0.015:
+      75 mm across, so a body grasp has 15 mm of clearance in the gripper's 90 mm
+      opening; about 350 ml to a fill line below the lid;
+    - ``lid``: steel (specular) cylinder, radius 0.040 m, 0.015 m high, at z 0.135;
+      **loose** (``fixed=False``): it rests on the beaker;
+    - ``knob``: steel cylinder (a chrome knob, as on the common Bodum Chambord), radius
+      0.008 m, 0.030 m high, at z 0.150; **loose**: it tops the plunger rod, which slides
+      through the lid;
+    - ``handle``: plastic box 0.015 x 0.020 x 0.090 m (x, y, z), centred at x 0.050 (radial
+      0.0425-0.0575 m, 5 mm off the glass), from z 0.030 to 0.120.
+
+    Lifting by the lid or the knob lifts that part alone, not the press, so a grasp there
+    ends ``"loose_part"`` (docs/world.md); only the base, beaker and handle hold the press.
+    """
     o = ObjectSpec("coffee_press", mass=0.55)
-    o.add("base", _w.make_cylinder(0.05, 0.015, 40), material("plastic"))
-    o.add("beaker", _w.make_cylinder(0.045, 0.15, 40), material("glass"), (0, 0, 0.015))
-    o.add("lid", _w.make_cylinder(0.048, 0.02, 40), material("steel"), (0, 0, 0.165))
-    o.add("knob", _w.make_cylinder(0.008, 0.04, 16), material("plastic"), (0, 0, 0.185))
-    o.add("handle", _w.make_box(0.015, 0.02, 0.11), material("plastic"), (0.0575, 0, 0.04))
+    o.add("base", _w.make_cylinder(0.040, 0.015, 40), material("plastic"))
+    o.add("beaker", _w.make_cylinder(0.0375, 0.120, 40), material("glass"), (0, 0, 0.015))
+    o.add("lid", _w.make_cylinder(0.040, 0.015, 40), material("steel"), (0, 0, 0.135), fixed=False)
+    o.add("knob", _w.make_cylinder(0.008, 0.030, 16), material("steel"), (0, 0, 0.150), fixed=False)
+    o.add("handle", _w.make_box(0.015, 0.020, 0.090), material("plastic"), (0.050, 0, 0.030))
     return o
 
 
