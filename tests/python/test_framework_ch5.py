@@ -34,6 +34,17 @@ def test_summary_counts_rates_and_intervals():
     assert s["mean_probes"] == pytest.approx(0.9) and s["probe_histogram"] == {0: 4, 1: 3, 2: 3}
     assert s["outcomes"] == {"success": 9, "slip": 1} and s["within_5_probes"] == 10
     assert "| bottle | framework |  | 10 | 9 | 90 % [60, 98] | 0.90 | 0:4 1:3 2:3 | 10 |" in ch5.report([s])
+    assert s["held_by_successes"] == {"unknown": 9}  # rows written before the held column
+
+
+def test_summary_counts_the_parts_the_successes_held():
+    rows = [{"object": "coffee_press", "condition": "framework", "success": s, "held": h, "probes": "0",
+             "outcome": "success" if s == "true" else "loose_part", "termination": "no_reachable_probe"}
+            for s, h in (("true", "beaker/beaker"), ("true", "beaker/handle"), ("true", "beaker/beaker"),
+                         ("false", "lid/lid"))]
+    (s,) = ch5.summarize(rows)
+    assert s["held_by_successes"] == {"beaker": 2, "beaker/handle": 1}
+    assert "| beaker 2, beaker/handle 1 |" in ch5.report([s])
 
 
 def test_threshold_rows_are_their_own_groups_and_the_figure_is_written(tmp_path):
@@ -55,3 +66,17 @@ def test_threshold_sweep_tasks_keep_the_scenes_and_reject_bad_values(tmp_path):
     assert all(c["threshold"] == 0.8 for c, _ in swept) and all("threshold" not in c for c, _ in plain)
     with pytest.raises(ValueError, match="threshold"):
         ch5.write_threshold_sweep(tmp_path, 1, thresholds=(1.5,))
+
+
+def test_candidate_outcomes_replay_the_trial_and_include_the_executed_grasp():
+    """ch5_diagnose.candidate_outcomes: the replayed trial is the Table 5.1 one, and the
+    executed grasp's true outcome (and the part under its left pad) is among the outcomes
+    of the reachable candidates it was chosen from."""
+    from pretouch.experiments.ch5_diagnose import candidate_outcomes
+
+    row = ch5.table51_trial({"object": "coffee_press", "condition": "framework", "preset": "thesis"}, 0)
+    r = candidate_outcomes("coffee_press", 0)
+    assert (r["termination"], r["outcome"], r["probes"]) == (row["termination"], row["outcome"], row["probes"])
+    assert r["rounds"] and all(sum(t.values()) > 0 for t in r["rounds"])
+    left = row["held"].split("/")[0]
+    assert any((row["outcome"], left) in t for t in r["rounds"])

@@ -8,9 +8,12 @@ does not fire, and what the executed grasps collide with.
 - :func:`collision_report`: for a trial whose grasp collided, the gripper box and the part
   of the object it enters, how far before the grasp pose (the approach from the pregrasp
   pose), and what the trial's final map held in the overlap (occupied, free or unknown
-  cells).
+  cells);
+- :func:`candidate_outcomes`: what every reachable candidate the trial's planner returned
+  would have done had it been executed (the world's grasp evaluator, which the loop never
+  asks before it executes): how much any choice among the candidates could gain.
 
-``python -m pretouch.experiments.ch5_diagnose stopping|collisions --object KIND --seeds A:B
+``python -m pretouch.experiments.ch5_diagnose stopping|collisions|candidates --object KIND --seeds A:B
 [--preset thesis|deployed]`` prints one line per trial and a summary. These replay trials
 in-process (about 1.5 s each); they read the loop's map by wrapping
 :func:`pretouch.mapping.pipeline.build_map` for the trial's duration.
@@ -27,9 +30,10 @@ from ..framework import FrameworkParams, SimulatedRobot, run_framework
 from ..framework import loop as _loop
 from ..framework.stopping import hits_needed
 from ..world import Gripper, library_object
+from ..world import grasp as world_grasp
 from .ch5 import trial_scene
 
-__all__ = ["stopping_needs", "collision_report", "main"]
+__all__ = ["stopping_needs", "collision_report", "candidate_outcomes", "main"]
 
 
 @contextlib.contextmanager
@@ -140,6 +144,55 @@ def collision_report(kind: str, seed: int, preset: str = "thesis") -> dict:
     return {**out, "box": box, "part": name, "before": float(backs[i]), "overlap": overlap}
 
 
+@contextlib.contextmanager
+def _capture_plans(plans: list):
+    real = _loop.grasping.plan_grasps
+
+    def wrapped(*args, **kwargs):
+        plan = real(*args, **kwargs)
+        plans.append(plan)
+        return plan
+
+    _loop.grasping.plan_grasps = wrapped
+    try:
+        yield
+    finally:
+        _loop.grasping.plan_grasps = real
+
+
+def candidate_outcomes(kind: str, seed: int, preset: str = "thesis", condition: str = "framework") -> dict:
+    """One Table 5.1 trial, and the true outcome of every reachable candidate of every plan.
+
+    A candidate is reachable as the loop counts it (its grasp and pregrasp poses within the
+    arm's reach, docs/decisions.md F16). Each is executed on the trial's world with
+    :func:`pretouch.world.grasp` (the robot's own opening cap), which changes nothing in
+    the world.
+
+    Returns
+    -------
+    dict
+        ``termination``, ``outcome``, ``probes`` and ``rounds``: per plan (in the loop's
+        order, F14's replans included), a Counter of (outcome, part under the left pad)
+        over its reachable candidates.
+    """
+    params = FrameworkParams.preset(preset, condition)
+    robot = SimulatedRobot(trial_scene(kind, seed), target=0, seed=seed, sensor=preset)
+    plans: list = []
+    with _capture_plans(plans):
+        trace = run_framework(robot, params)
+    rounds = []
+    for plan in plans:
+        tally: Counter = Counter()
+        for g in plan.grasps:
+            if not _loop._reachable(g, robot.reach, params.reach_pregrasp):
+                continue
+            r = world_grasp(robot.world, np.asarray(g.wrist, float), robot.target,
+                            opening=min(float(g.opening), Gripper().max_opening), shoulder=robot.reach["shoulder"])
+            tally[(str(r.outcome), str(r.part_left))] += 1
+        rounds.append(tally)
+    return {"termination": trace.termination, "outcome": trace.outcome, "probes": trace.probes, "rounds": rounds}
+
+
 def _shifted(wrist: np.ndarray, along_approach: float) -> np.ndarray:
     w = wrist.copy()
     w[:3, 3] += along_approach * wrist[:3, 0]
@@ -147,12 +200,12 @@ def _shifted(wrist: np.ndarray, along_approach: float) -> np.ndarray:
 
 
 def main(argv=None) -> int:
-    """``python -m pretouch.experiments.ch5_diagnose stopping|collisions --object KIND
+    """``python -m pretouch.experiments.ch5_diagnose stopping|collisions|candidates --object KIND
     --seeds A:B [--preset thesis|deployed]``."""
     import argparse
 
     ap = argparse.ArgumentParser(prog="python -m pretouch.experiments.ch5_diagnose", description=__doc__.split("\n")[0])
-    ap.add_argument("what", choices=("stopping", "collisions"))
+    ap.add_argument("what", choices=("stopping", "collisions", "candidates"))
     ap.add_argument("--object", default="coffee_press")
     ap.add_argument("--seeds", default="0:8", help="A:B, the trial seeds A..B-1 of Table 5.1")
     ap.add_argument("--preset", choices=("thesis", "deployed"), default="thesis")
@@ -179,6 +232,19 @@ def main(argv=None) -> int:
             print(f"{len(worse)} evaluations: the less certain finger needs median {q[1]:g} hit cells "
                   f"(quartiles {q[0]:g}-{q[2]:g}, fewest {min(worse)}), first plans median {np.median(first):g}; "
                   f"within one hit of stable: {sum(v <= 1 for v in worse)}")
+    elif args.what == "candidates":
+        first, any_success = Counter(), 0
+        for seed in range(a, b):
+            r = candidate_outcomes(args.object, seed, args.preset)
+            ok = any(o == "success" for t in r["rounds"] for o, _ in t)
+            any_success += ok
+            first.update(r["rounds"][0] if r["rounds"] else {})
+            plan0 = (", ".join(f"{o} ({p or '-'}) {n}" for (o, p), n in r["rounds"][0].most_common())
+                     if r["rounds"] else "no plan")
+            print(f"seed {seed}: {r['termination']} {r['outcome']} probes {r['probes']}; plans {len(r['rounds'])}, "
+                  f"a candidate that holds: {'yes' if ok else 'no'}; first plan: {plan0}", flush=True)
+        print(f"{any_success} of {b - a} trials had a reachable candidate that holds in some plan; "
+              "first plans' reachable candidates: " + ", ".join(f"{o} ({p or '-'}) {n}" for (o, p), n in first.most_common()))
     else:
         tally = Counter()
         for seed in range(a, b):
