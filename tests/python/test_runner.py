@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pretouch.experiments import runner
-from pretouch.experiments.runner import read_table, run_trials, task_id, wilson_interval
+from pretouch.experiments.runner import code_fingerprint, read_table, run_trials, task_id, wilson_interval
 
 
 def noisy_trial(config, seed):
@@ -64,6 +64,37 @@ def test_resume_skips_finished_trials(tmp_path):
     calls.clear()
     run_trials(counting, TASKS, out, serial=True, progress=_quiet)
     assert calls == []
+
+
+def test_rows_from_other_code_are_run_again_and_other_tasks_kept(tmp_path):
+    out = tmp_path / "t.csv"
+    run_trials(noisy_trial, TASKS, out, serial=True, progress=_quiet)
+    rows = read_table(out)
+    assert {r["code"] for r in rows} == {code_fingerprint()} and len(code_fingerprint()) == 12
+    # Two rows as an earlier version (or one without the column) left them, marked.
+    text = out.read_text().splitlines()
+    head = text[0].split(",")
+    for line in (1, 2):
+        cells = text[line].split(",")
+        cells[head.index("value")] = "OLD"
+        cells[head.index("code")] = "0" * 12 if line == 1 else ""
+        text[line] = ",".join(cells)
+    out.write_text("\n".join(text) + "\n")
+    calls, lines = [], []
+
+    def counting(config, seed):
+        calls.append(seed)
+        return noisy_trial(config, seed)
+
+    rows = run_trials(counting, TASKS, out, serial=True, progress=lines.append)
+    assert len(calls) == 2 and all(r["value"] != "OLD" for r in rows)
+    assert "2 from other code, run again" in lines[0]
+    # A smaller run into the same table keeps the other tasks' rows, after its own.
+    before = read_table(out)
+    again = run_trials(counting, TASKS[:3], out, serial=True, progress=_quiet)
+    assert len(calls) == 2 and len(again) == 3
+    after = read_table(out)
+    assert [r["task_id"] for r in after] == [r["task_id"] for r in before] and after == before
 
 
 def test_a_failing_trial_is_a_row_not_an_exception(tmp_path):

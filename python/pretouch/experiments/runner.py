@@ -5,20 +5,26 @@ cluster -- a ``distributed.LocalCluster`` on the local cores by default, or an e
 cluster given its scheduler address (``tcp://host:8786``) -- collects the rows as they
 finish, with progress lines, and keeps the table as a CSV file rewritten atomically
 (:func:`pretouch.runs.atomic_write_text`) at most every ``flush_seconds`` and at the end. An
-interrupted run resumes: trials whose ``task_id`` is already in the table are not redone.
+interrupted run resumes: trials whose ``task_id`` is already in the table are not redone,
+provided the row was written by this code. Each row's ``code`` column is
+:func:`code_fingerprint` (a hash of the installed package's Python files and compiled
+core); a row from other code (an earlier version, an edited tree) is run again, so a resumed
+table never mixes results of two versions. Rows of tasks not in the current run are kept,
+after the run's own.
 
 The trial function must be importable by the workers (a module-level function) and pure:
 ``trial(config: dict, seed: int) -> dict`` of scalars (str, int, float, bool), its result a
 function of its arguments only, so a trial gives the same row on any worker. The table's
 rows are in task order and its columns are ``task_id``, the config's keys, ``seed``, then
-the result's keys, so the same tasks give the same file whatever the number of workers and
-the order in which they finished. An exception inside a trial is recorded in the ``error``
+the result's keys and ``code``, so the same tasks give the same file whatever the number of
+workers and the order in which they finished. An exception inside a trial is recorded in the ``error``
 column (the trial counts as done: it is deterministic, a rerun would fail the same way).
 """
 
 from __future__ import annotations
 
 import csv
+import functools
 import hashlib
 import io
 import json
@@ -32,13 +38,34 @@ from .. import _checks
 from ..progress import Progress
 from ..runs import atomic_write_text
 
-__all__ = ["task_id", "read_table", "run_trials", "wilson_interval"]
+__all__ = ["task_id", "code_fingerprint", "read_table", "run_trials", "wilson_interval"]
 
 
 def task_id(config: dict, seed: int) -> str:
     """A stable id of one trial (12 hex digits of the SHA-1 of its config and seed)."""
     key = json.dumps({"config": config, "seed": int(seed)}, sort_keys=True, allow_nan=False)
     return hashlib.sha1(key.encode()).hexdigest()[:12]
+
+
+@functools.lru_cache(maxsize=1)
+def code_fingerprint() -> str:
+    """12 hex digits of the SHA-1 of the installed ``pretouch`` package: every ``.py`` file
+    (by its path in the package, then its bytes) and the compiled ``_core`` extension. Any
+    change to the code that computes a trial changes it (so does an edited comment: a
+    rerun then redoes the trials, which is safe)."""
+    import importlib.util
+
+    import pretouch
+
+    root = Path(pretouch.__file__).resolve().parent
+    h = hashlib.sha1()
+    for f in sorted(root.rglob("*.py")):
+        h.update(f.relative_to(root).as_posix().encode() + b"\0")
+        h.update(f.read_bytes())
+    spec = importlib.util.find_spec("pretouch._core")
+    if spec is not None and spec.origin:
+        h.update(Path(spec.origin).read_bytes())
+    return h.hexdigest()[:12]
 
 
 def _cell(v) -> str:
@@ -60,30 +87,32 @@ def read_table(path) -> list[dict]:
         return list(csv.DictReader(f))
 
 
-def _write(path: Path, tasks: list, done: dict) -> None:
+def _write(path: Path, tasks: list, done: dict, kept: Sequence[dict] = ()) -> None:
+    """The table: the run's finished tasks in task order, then ``kept`` (rows of other tasks
+    the file held, in their order)."""
     columns = ["task_id"]
     for _, config, _ in tasks:
         columns += [k for k in config if k not in columns]
     if "seed" not in columns:
         columns.append("seed")
-    for tid, _, _ in tasks:
-        if tid in done:
-            columns += [k for k in done[tid] if k not in columns]
+    rows = [done[tid] for tid, _, _ in tasks if tid in done] + list(kept)
+    for r in rows:
+        columns += [k for k in r if k not in columns]
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=columns, lineterminator="\n")
     w.writeheader()
-    for tid, _, _ in tasks:
-        if tid in done:
-            w.writerow({k: done[tid].get(k, "") for k in columns})
+    for r in rows:
+        w.writerow({k: r.get(k, "") for k in columns})
     atomic_write_text(path, buf.getvalue())
 
 
 def _row(tid: str, config: dict, seed: int, result: dict) -> dict:
     row = {"task_id": tid, **{k: _cell(v) for k, v in config.items()}, "seed": str(seed)}
     for k, v in result.items():
-        if k in row:
-            raise ValueError(f"trial result key {k!r} collides with a config key or task_id/seed")
+        if k in row or k == "code":
+            raise ValueError(f"trial result key {k!r} collides with a config key or task_id/seed/code")
         row[k] = _cell(v)
+    row["code"] = code_fingerprint()
     return row
 
 
@@ -109,8 +138,9 @@ def run_trials(trial: Callable[[dict, int], dict], tasks: Iterable[tuple[dict, i
     tasks : iterable of (dict, int)
         JSON-serializable configs with their seeds; duplicates are refused.
     output : path
-        The CSV table (its folder is created). Rows already there are kept and their tasks
-        skipped.
+        The CSV table (its folder is created). Rows already there are kept; their tasks are
+        skipped when the row's ``code`` is this install's (:func:`code_fingerprint`) and run
+        again otherwise.
     scheduler : str, optional
         Address of an existing Dask scheduler; a ``LocalCluster`` is started (and closed)
         otherwise.
@@ -151,11 +181,16 @@ def run_trials(trial: Callable[[dict, int], dict], tasks: Iterable[tuple[dict, i
         workers = _checks.positive_int("workers", workers)
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
-    done = {r["task_id"]: r for r in read_table(output) if r.get("task_id") in seen}
+    code = code_fingerprint()
+    table = read_table(output)
+    kept = [r for r in table if r.get("task_id") not in seen]  # other runs' tasks: not ours to drop
+    done = {r["task_id"]: r for r in table if r.get("task_id") in seen and r.get("code") == code}
+    stale = sum(1 for r in table if r.get("task_id") in seen and r.get("code") != code)
     todo = [t for t in listed if t[0] not in done]
-    progress(f"{len(listed)} trials, {len(done)} already in {output}, {len(todo)} to run")
+    progress(f"{len(listed)} trials, {len(done)} already in {output}"
+             + (f" ({stale} from other code, run again)" if stale else "") + f", {len(todo)} to run")
     if not todo:
-        _write(output, listed, done)
+        _write(output, listed, done, kept)
         return [done[t[0]] for t in listed]
     last = time.monotonic()
     t0 = time.monotonic()
@@ -166,7 +201,7 @@ def run_trials(trial: Callable[[dict, int], dict], tasks: Iterable[tuple[dict, i
         done[tid] = _row(tid, config, seed, result)
         n = len(done)
         if time.monotonic() - last >= flush_seconds:
-            _write(output, listed, done)
+            _write(output, listed, done, kept)
             last = time.monotonic()
         rate = (n - (len(listed) - len(todo))) / max(time.monotonic() - t0, 1e-9)
         progress(f"trial {n}/{len(listed)} done ({rate:.2f}/s)")
@@ -176,7 +211,7 @@ def run_trials(trial: Callable[[dict, int], dict], tasks: Iterable[tuple[dict, i
             finished(t, _guarded(trial, t[1], t[2]))
     else:
         _run_dask(trial, todo, scheduler, workers, finished)
-    _write(output, listed, done)
+    _write(output, listed, done, kept)
     return [done[t[0]] for t in listed]
 
 
