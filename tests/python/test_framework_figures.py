@@ -50,6 +50,8 @@ def test_observer_sees_each_stage(recorded):
     assert len(rec.all("map_update")) == trace.probes
     assert len(rec.all("stability")) == len([e for e in trace.events if e["kind"] == "stability"])
     assert rec.last("execute")["outcome"] == trace.outcome
+    executed = [e for e in trace.events if e["kind"] == "execute"][-1]
+    assert list(rec.last("execute")["held"]) == executed["held"] and len(executed["held"]) == 2
 
 
 def test_stability_stage_gives_the_k_nearest_cloud_points(recorded):

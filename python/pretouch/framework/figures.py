@@ -312,7 +312,9 @@ def fig5_6(path, record: Recorder, title: str = "") -> Path:
     _cloud(ax, *cloud(last_cloud), s=3)
     if ex is not None:
         _gripper(ax, ex["wrist"], ex["opening"])
-        ax.set_title(f"(d) executed grasp after {len(record.all('plan'))} plan(s)\noutcome: {ex['outcome']}")
+        held = " / ".join(dict.fromkeys(p for p in ex.get("held", ()) if p))  # "lid", "beaker / handle"
+        ax.set_title(f"(d) executed grasp after {len(record.all('plan'))} plan(s)\noutcome: {ex['outcome']}"
+                     + (f" ({held})" if held else ""))
     else:
         pl = record.last("plan")
         _gripper(ax, pl["wrist"], pl["opening"], color="0.5")

@@ -550,7 +550,8 @@ def _execute(robot, g, trace: Trace, clock: _Clock, termination: str) -> None:
     with clock("execute"):
         out = robot.execute(g)
     if clock.observe:
-        clock.observe("execute", wrist=np.asarray(g.wrist, float), opening=float(g.opening), outcome=out.outcome)
+        clock.observe("execute", wrist=np.asarray(g.wrist, float), opening=float(g.opening), outcome=out.outcome,
+                      held=tuple(out.held))
     trace.event("execute", grasp=_grasp(g), outcome=out.outcome, reason=out.reason, held=list(out.held))
     trace.finish(termination, "", outcome=out.outcome)
 

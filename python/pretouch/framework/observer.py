@@ -23,7 +23,7 @@ OBSERVER_STAGES = {
     "probe": "round, wrist (the start), direction (3,), left, contact (3,) centroid, stop_reason, "
              "origins / axes (R, 3), detected (R,), distances (R,) [m]",
     "map_update": "round, hit_updates, miss_updates (the probe's insertion into the map)",
-    "execute": "wrist, opening, outcome",
+    "execute": "wrist, opening, outcome, held (the parts under the left and right pads)",
 }
 
 
