@@ -31,6 +31,13 @@ using pretouch::bindings::vector_arg;
 
 namespace {
 
+// Part `p` of object `o`; an index out of range is an InputError naming "part".
+const Part& checked_part(const World& w, int o, int p) {
+  const Object& ob = w.object(o);
+  if (p < 0 || p >= static_cast<int>(ob.parts.size())) pretouch::fail_argument("part", "a valid part index", p);
+  return ob.parts[static_cast<std::size_t>(p)];
+}
+
 py::array_t<double> pose_out(const Eigen::Isometry3d& p) {
   py::array_t<double> out({4, 4});
   auto o = out.mutable_unchecked<2>();
@@ -271,22 +278,10 @@ and part (n,).)doc")
       .def("object_pose", [](const World& w, int i) { return pose_out(w.object(i).pose); }, py::arg("index"))
       .def("object_mass", [](const World& w, int i) { return w.object(i).mass; }, py::arg("index"))
       .def("part_count", [](const World& w, int i) { return w.object(i).parts.size(); }, py::arg("index"))
-      .def(
-          "part_name",
-          [](const World& w, int o, int p) {
-            const Object& ob = w.object(o);
-            if (p < 0 || p >= static_cast<int>(ob.parts.size())) pretouch::fail_argument("part", "a valid part index", p);
-            return ob.parts[static_cast<std::size_t>(p)].name;
-          },
-          py::arg("object"), py::arg("part"))
-      .def(
-          "part_fixed",
-          [](const World& w, int o, int p) {
-            const Object& ob = w.object(o);
-            if (p < 0 || p >= static_cast<int>(ob.parts.size())) pretouch::fail_argument("part", "a valid part index", p);
-            return ob.parts[static_cast<std::size_t>(p)].fixed;
-          },
-          py::arg("object"), py::arg("part"), "Whether the part is rigidly attached to its object's body.")
+      .def("part_name", [](const World& w, int o, int p) { return checked_part(w, o, p).name; },
+           py::arg("object"), py::arg("part"))
+      .def("part_fixed", [](const World& w, int o, int p) { return checked_part(w, o, p).fixed; },
+           py::arg("object"), py::arg("part"), "Whether the part is rigidly attached to its object's body.")
       .def("material", [](const World& w, int o, int p) { return w.material(o, p); }, py::arg("object"),
            py::arg("part"))
       .def("world_mesh", [](const World& w, int o, int p) { return mesh_out(w.world_mesh(o, p)); },

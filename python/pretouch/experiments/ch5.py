@@ -74,7 +74,8 @@ def table51_trial(config: dict, seed: int) -> dict:
     e = scene.objects[0]
     return {"x": round(e.x, 5), "y": round(e.y, 5), "yaw_deg": round(e.yaw_deg, 3),
             "termination": trace.termination, "outcome": trace.outcome, "success": trace.success,
-            "probes": trace.probes, "rounds": trace.rounds, "held": held_parts(trace), "detail": trace.detail[:200]}
+            "probes": trace.probes, "rounds": trace.rounds, "held": held_parts(trace),
+            "detail": trace.detail[:200]}
 
 
 def held_parts(trace) -> str:
@@ -120,7 +121,8 @@ def cell_statistics(rs: list[dict], missing: str = "") -> tuple[dict, dict, list
             "mean_probes": float(np.mean(probes)) if probes else 0.0}
     counts = {"outcomes": dict(Counter(r.get("outcome") or missing for r in rs)),
               "terminations": dict(Counter(r.get("termination") or missing for r in rs)),
-              "held_by_successes": dict(Counter(_part_pair(r.get("held", "")) for r in rs if r.get("success") == "true"))}
+              "held_by_successes": dict(Counter(_part_pair(r.get("held", "")) for r in rs
+                                                if r.get("success") == "true"))}
     return base, counts, probes
 
 
@@ -160,7 +162,8 @@ def report(summary: list[dict]) -> str:
         st = f"{s['threshold']:g}" if "threshold" in s else ""
         lines.append(f"| {s['object']} | {s['condition']} | {st} | {s['trials']} | {s['successes']} | "
                      f"{100 * s['rate']:.0f} % [{100 * s['wilson_low']:.0f}, {100 * s['wilson_high']:.0f}] | "
-                     f"{s['mean_probes']:.2f} | {hist} | {s['within_5_probes']} | {terms} | {outcomes} | {held} | {thesis} |")
+                     f"{s['mean_probes']:.2f} | {hist} | {s['within_5_probes']} | {terms} | {outcomes} | {held} "
+                     f"| {thesis} |")
     return "\n".join(lines) + "\n"
 
 

@@ -243,8 +243,9 @@ def main(argv=None) -> int:
                      if r["rounds"] else "no plan")
             print(f"seed {seed}: {r['termination']} {r['outcome']} probes {r['probes']}; plans {len(r['rounds'])}, "
                   f"a candidate that holds: {'yes' if ok else 'no'}; first plan: {plan0}", flush=True)
+        tally = ", ".join(f"{o} ({p or '-'}) {n}" for (o, p), n in first.most_common())
         print(f"{any_success} of {b - a} trials had a reachable candidate that holds in some plan; "
-              "first plans' reachable candidates: " + ", ".join(f"{o} ({p or '-'}) {n}" for (o, p), n in first.most_common()))
+              f"first plans' reachable candidates: {tally}")
     else:
         tally = Counter()
         for seed in range(a, b):

@@ -97,7 +97,8 @@ def library_trial(config: dict, seed: int) -> dict:
     return {"objects": len(scene.objects), "x": round(target.x, 5), "y": round(target.y, 5),
             "yaw_deg": round(target.yaw_deg, 3), "target_found": bool(found), "termination": trace.termination,
             "outcome": trace.outcome, "success": trace.success, "probes": trace.probes, "rounds": trace.rounds,
-            "held": held_parts(trace), "detail": trace.detail[:200]}  # no wall times: the table is the same bytes on any cluster
+            "held": held_parts(trace),
+            "detail": trace.detail[:200]}  # no wall times: the table is the same bytes on any cluster
 
 
 def library_tasks(trials: int, objects=None, scenes=SCENES, conditions=LIBRARY_CONDITIONS, preset: str = "thesis",

@@ -52,7 +52,8 @@ def code_fingerprint() -> str:
     """12 hex digits of the SHA-1 of the installed ``pretouch`` package: every ``.py`` file
     (by its path in the package, then its bytes) and the compiled ``_core`` extension. Any
     change to the code that computes a trial changes it (so does an edited comment: a
-    rerun then redoes the trials, which is safe)."""
+    rerun then redoes the trials, which is safe). It is this process's install: the
+    workers of a remote cluster must run the same one."""
     import importlib.util
 
     import pretouch
