@@ -30,26 +30,32 @@ from ..framework import FrameworkParams, SimulatedRobot, run_framework
 from ..framework import loop as _loop
 from ..framework.stopping import hits_needed
 from ..world import Gripper, library_object
-from ..world import grasp as world_grasp
 from .ch5 import trial_scene
 
 __all__ = ["stopping_needs", "collision_report", "candidate_outcomes", "main"]
 
 
 @contextlib.contextmanager
-def _capture_map(store: dict):
-    real = _loop.build_map
+def _spying(owner, name: str, keep):
+    """Wraps ``owner.name`` for the block: every call's result goes to ``keep`` and is
+    returned unchanged (the loop looks its helpers up on their modules at each call)."""
+    real = getattr(owner, name)
 
     def wrapped(*args, **kwargs):
-        built = real(*args, **kwargs)
-        store["map"] = built.map  # the loop updates this map in place with its probes
-        return built
+        result = real(*args, **kwargs)
+        keep(result)
+        return result
 
-    _loop.build_map = wrapped
+    setattr(owner, name, wrapped)
     try:
         yield
     finally:
-        _loop.build_map = real
+        setattr(owner, name, real)
+
+
+def _capture_map(store: dict):
+    """``store["map"]``: the trial's map, which the loop updates in place with its probes."""
+    return _spying(_loop, "build_map", lambda built: store.__setitem__("map", built.map))
 
 
 def stopping_needs(kind: str, seed: int, preset: str = "thesis") -> dict:
@@ -144,29 +150,18 @@ def collision_report(kind: str, seed: int, preset: str = "thesis") -> dict:
     return {**out, "box": box, "part": name, "before": float(backs[i]), "overlap": overlap}
 
 
-@contextlib.contextmanager
 def _capture_plans(plans: list):
-    real = _loop.grasping.plan_grasps
-
-    def wrapped(*args, **kwargs):
-        plan = real(*args, **kwargs)
-        plans.append(plan)
-        return plan
-
-    _loop.grasping.plan_grasps = wrapped
-    try:
-        yield
-    finally:
-        _loop.grasping.plan_grasps = real
+    """Appends every plan of the trial to ``plans``."""
+    return _spying(_loop.grasping, "plan_grasps", plans.append)
 
 
 def candidate_outcomes(kind: str, seed: int, preset: str = "thesis", condition: str = "framework") -> dict:
     """One Table 5.1 trial, and the true outcome of every reachable candidate of every plan.
 
     A candidate is reachable as the loop counts it (its grasp and pregrasp poses within the
-    arm's reach, docs/decisions.md F16). Each is executed on the trial's world with
-    :func:`pretouch.world.grasp` (the robot's own opening cap), which changes nothing in
-    the world.
+    arm's reach, docs/decisions.md F16). Each is executed with the trial's
+    :meth:`SimulatedRobot.execute`, which evaluates the grasp on the true world
+    (:func:`pretouch.world.grasp`) and changes nothing in it.
 
     Returns
     -------
@@ -186,9 +181,8 @@ def candidate_outcomes(kind: str, seed: int, preset: str = "thesis", condition: 
         for g in plan.grasps:
             if not _loop._reachable(g, robot.reach, params.reach_pregrasp):
                 continue
-            r = world_grasp(robot.world, np.asarray(g.wrist, float), robot.target,
-                            opening=min(float(g.opening), Gripper().max_opening), shoulder=robot.reach["shoulder"])
-            tally[(str(r.outcome), str(r.part_left))] += 1
+            r = robot.execute(g)  # the robot's own evaluation; it moves nothing
+            tally[(r.outcome, r.held[0])] += 1
         rounds.append(tally)
     return {"termination": trace.termination, "outcome": trace.outcome, "probes": trace.probes, "rounds": rounds}
 
