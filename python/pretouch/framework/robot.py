@@ -23,6 +23,7 @@ import numpy as np
 from .. import _checks
 from ..mapping.probe import ProbeReadings, probe_readings
 from ..world import KinectCamera, SeashellSensor, approach, grasp as world_grasp, move_to
+from ..world.gripper import GripperParams
 from ..world.sensors import SENSING_RANGE, PipeAudioModel
 
 __all__ = ["DepthCapture", "ProbeResult", "GraspOutcome", "Robot", "SimulatedRobot", "derive_seed",
@@ -115,6 +116,11 @@ class ProbeResult:
     @property
     def detected(self) -> bool:
         return bool(np.any(self.readings.detected))
+
+
+#: The gripper's widest opening [m] (the world's C++ default); a planner's wider opening is
+#: executed at this.
+_MAX_OPENING = GripperParams().max_opening
 
 
 @dataclass
@@ -234,5 +240,5 @@ class SimulatedRobot:
 
     def execute(self, grasp) -> GraspOutcome:
         r = world_grasp(self.world, np.asarray(grasp.wrist, float), self.target,
-                        opening=min(float(grasp.opening), 0.09), shoulder=self.reach["shoulder"])
+                        opening=min(float(grasp.opening), _MAX_OPENING), shoulder=self.reach["shoulder"])
         return GraspOutcome(str(r.outcome), str(r.reason), (str(r.part_left), str(r.part_right)))
