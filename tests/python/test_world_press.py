@@ -96,3 +96,40 @@ def test_knob_and_lid_grasps_come_away_and_a_body_grasp_holds():
     # nearest ray is within r sin(9 deg) of the vertex): between 2 r cos(9 deg) and 2 r.
     assert 2 * 0.0375 * math.cos(2 * math.pi / 40) < side.width <= 2 * 0.0375 + 1e-6
 
+
+
+def test_glass_press_is_the_thesis_press_seen_only_at_its_bottom():
+    """Decision 31: every part above the 25 mm foot ring returns no depth, so the camera's
+    object points are the ring's, the segmentation still finds the press from them, and
+    the map's transparency prior extends it up the beaker (thesis 5.5)."""
+    from pretouch.experiments.ch5 import OBJECTS, THESIS_TABLE51, trial_scene
+    from pretouch.framework import FrameworkParams, SimulatedRobot, run_framework
+
+    spec = library_object("glass_press")
+    press = library_object("coffee_press")
+    assert [p.name for p in spec.parts] == [p.name for p in press.parts]
+    assert [p.fixed for p in spec.parts] == [p.fixed for p in press.parts]
+    assert {p.name: p.material.optical for p in spec.parts} == {
+        "base": "diffuse", "beaker": "transparent", "lid": "transparent", "knob": "transparent",
+        "handle": "transparent"}
+    assert _cylinder(_part(spec, "base")) == pytest.approx((0.040, 0.0, 0.025), abs=1e-12)
+    assert _cylinder(_part(spec, "beaker")) == pytest.approx((0.0375, 0.025, 0.135), abs=1e-12)
+    np.testing.assert_allclose(spec.bounds()[1][2], press.bounds()[1][2], atol=1e-12)  # the same 0.18 m
+    assert OBJECTS["coffee press"] == "glass_press" and "glass_press" in THESIS_TABLE51
+
+    seen = {}
+
+    def observer(stage, **a):
+        if stage == "segmentation":
+            seen["object"] = np.asarray(a["object_points"], float)
+        elif stage == "cloud" and a["round"] == 0:
+            seen["cloud"] = np.asarray(a["points"], float)
+
+    trace = run_framework(SimulatedRobot(trial_scene("glass_press", 0), seed=0),
+                          FrameworkParams.preset("thesis", "map_no_probe"), observer=observer)
+    assert trace.termination != "no_object", trace.reason
+    heights = seen["object"][:, 2] - TABLE
+    # Kinect noise (a few mm at 1.2 m) aside, no point comes from above the ring.
+    assert heights.max() < 0.025 + 0.01, heights.max()
+    # The priors put cells of the object's cloud well up the unseen beaker.
+    assert (seen["cloud"][:, 2] - TABLE).max() > 0.08

@@ -28,11 +28,13 @@ from .runner import run_trials, wilson_interval
 __all__ = ["OBJECTS", "THESIS_TABLE51", "trial_scene", "table51_trial", "held_parts", "table51_tasks", "run_table51",
            "summarize", "report", "plot_table51", "write_table51", "write_threshold_sweep"]
 
-#: Table 5.1's objects: the thesis's name -> the library kind.
-OBJECTS = {"coffee press": "coffee_press", "bottle": "juice_bottle"}
+#: Table 5.1's objects: the thesis's name -> the library kind. The press is the one the
+#: thesis describes, seen by the Kinect only at its bottom (docs/decisions.md entry 31);
+#: the library's ``coffee_press``, whose steel top the camera sees, is not the thesis's.
+OBJECTS = {"coffee press": "glass_press", "bottle": "juice_bottle"}
 
 #: Table 5.1 (docs/reference.md section 3): mean probes before grasping, trials, successes.
-THESIS_TABLE51 = {"coffee_press": (1.54, 12, 12), "juice_bottle": (0.40, 10, 9)}
+THESIS_TABLE51 = {"glass_press": (1.54, 12, 12), "juice_bottle": (0.40, 10, 9)}
 
 #: Where the object's centre is drawn [m] (world x, y) in front of the robot, and the camera
 #: target of ``scenes/coffee_press.toml``.
@@ -85,7 +87,7 @@ def held_parts(trace) -> str:
     return "/".join(ex[-1].get("held", ("", ""))) if ex else ""
 
 
-def table51_tasks(trials: int, objects=("coffee_press", "juice_bottle"), conditions=CONDITIONS,
+def table51_tasks(trials: int, objects=tuple(OBJECTS.values()), conditions=CONDITIONS,
                   preset: str = "thesis", seed: int = 0, pretouch_spread: str | None = None,
                   threshold: float | None = None) -> list[tuple[dict, int]]:
     """Every (config, seed): the same ``trials`` seeds (scenes) for every condition.

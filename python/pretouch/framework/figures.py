@@ -330,7 +330,7 @@ def fig5_6(path, record: Recorder, title: str = "") -> Path:
     return Path(path)
 
 
-def trial_figures(output, seed: int = 0, objects=("coffee_press", "juice_bottle"), preset: str = "thesis",
+def trial_figures(output, seed: int = 0, objects=("glass_press", "juice_bottle"), preset: str = "thesis",
                   condition: str = "framework") -> list[dict]:
     """Runs one Table 5.1 trial per object with a :class:`Recorder` and writes
     ``fig5_3_<object>.png`` and ``fig5_6_<object>.png`` in ``output``.

@@ -114,6 +114,38 @@ def coffee_press() -> ObjectSpec:
     return o
 
 
+def glass_press() -> ObjectSpec:
+    """The thesis's coffee press as its text describes it (5.5: "almost completely
+    transparent except right at the bottom", the Kinect's cloud "only at the bottom"):
+    the :func:`coffee_press`'s 350 ml French press, transparent above an opaque foot ring.
+    0.55 kg, 0.18 m tall (docs/decisions.md entry 31).
+
+    Parts (object frame, z up from the table, every cylinder on the z axis):
+
+    - ``base``: plastic foot ring, radius 0.040 m, 0.025 m high, at z 0: the only opaque
+      part. It rises 15 mm above the segmentation's 10 mm table band
+      (``TabletopParams.min_object_height``), so the camera's points of it make a cluster,
+      as the thesis's did;
+    - ``beaker``: glass cylinder, radius 0.0375 m, 0.110 m high, at z 0.025;
+    - ``lid``: clear plastic cylinder, radius 0.040 m, 0.015 m high, at z 0.135; **loose**;
+    - ``knob``: clear plastic cylinder, radius 0.008 m, 0.030 m high, at z 0.150; **loose**;
+    - ``handle``: clear plastic box 0.015 x 0.020 x 0.090 m, centred at x 0.050, from
+      z 0.030 to 0.120.
+
+    Which of the real press's upper parts were clear and which specular the thesis does
+    not say; both return no depth (docs/world.md), and a transparent part still leaves a
+    shadow on the table. As on :func:`coffee_press`, only the base, beaker and handle hold
+    the press.
+    """
+    o = ObjectSpec("glass_press", mass=0.55)
+    o.add("base", _w.make_cylinder(0.040, 0.025, 40), material("plastic"))
+    o.add("beaker", _w.make_cylinder(0.0375, 0.110, 40), material("glass"), (0, 0, 0.025))
+    o.add("lid", _w.make_cylinder(0.040, 0.015, 40), material("pet"), (0, 0, 0.135), fixed=False)
+    o.add("knob", _w.make_cylinder(0.008, 0.030, 16), material("pet"), (0, 0, 0.150), fixed=False)
+    o.add("handle", _w.make_box(0.015, 0.020, 0.090), material("pet"), (0.050, 0, 0.030))
+    return o
+
+
 def juice_bottle() -> ObjectSpec:
     """A partially transparent 1 l PET juice bottle with a wide opaque label."""
     return _bottle("juice_bottle", 0.04, 0.17, 0.04, 0.016, 0.015, 0.018, 0.04, 0.09,
@@ -174,6 +206,7 @@ def cardboard_box() -> ObjectSpec:
 #: Library kind -> builder.
 LIBRARY: dict[str, Callable[[], ObjectSpec]] = {
     "coffee_press": coffee_press,
+    "glass_press": glass_press,
     "juice_bottle": juice_bottle,
     "coke_bottle": coke_bottle,
     "snapple_bottle": snapple_bottle,
