@@ -1,6 +1,6 @@
 """One Table 5.1 trial's time per stage, one core (goal: 0.5 s for the whole trial).
 
-For each object (coffee press, partially transparent bottle), the full framework
+For each of Table 5.1's objects (the glass press, the partially transparent bottle), the full framework
 (Algorithm 1) and, as references in the same run on the same scenes: the baseline (the
 original planner on the Kinect points: capture, segmentation, plan, execute) and the
 framework with the probes' range gate off (``SimulatedRobot(sensing_range=None)``: every
@@ -21,7 +21,7 @@ import time
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-from pretouch.experiments.ch5 import trial_scene  # noqa: E402
+from pretouch.experiments.ch5 import OBJECTS, trial_scene  # noqa: E402
 from pretouch.framework import FrameworkParams, SimulatedRobot, run_framework  # noqa: E402
 
 STAGES = ("capture", "segment", "shadows", "map", "cloud", "plan", "stability", "clearance", "probe", "map_update", "execute")
@@ -40,7 +40,7 @@ def main() -> None:
         runs["ungated"] = ("framework", {"sensing_range": None})
     print(f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC, load {os.getloadavg()[0]:.1f}, "
           f"one core, {args.seeds} seeds (median)")
-    for kind in ("coffee_press", "juice_bottle"):
+    for kind in OBJECTS.values():
         per = {c: {s: [] for s in STAGES + ("total",)} for c in runs}
         probes = []
         for seed in range(args.seeds):

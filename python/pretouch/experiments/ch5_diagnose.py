@@ -30,7 +30,7 @@ from ..framework import FrameworkParams, SimulatedRobot, run_framework
 from ..framework import loop as _loop
 from ..framework.stopping import hits_needed
 from ..world import Gripper, library_object
-from .ch5 import trial_scene
+from .ch5 import OBJECTS, trial_scene
 
 __all__ = ["stopping_needs", "collision_report", "candidate_outcomes", "main"]
 
@@ -200,7 +200,7 @@ def main(argv=None) -> int:
 
     ap = argparse.ArgumentParser(prog="python -m pretouch.experiments.ch5_diagnose", description=__doc__.split("\n")[0])
     ap.add_argument("what", choices=("stopping", "collisions", "candidates"))
-    ap.add_argument("--object", default="coffee_press")
+    ap.add_argument("--object", default=OBJECTS["coffee press"], help="a library kind (default: Table 5.1's press)")
     ap.add_argument("--seeds", default="0:8", help="A:B, the trial seeds A..B-1 of Table 5.1")
     ap.add_argument("--preset", choices=("thesis", "deployed"), default="thesis")
     args = ap.parse_args(argv)
