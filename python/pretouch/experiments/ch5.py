@@ -1,5 +1,7 @@
 """Thesis Table 5.1 in the simulator: the coffee press and the partially transparent bottle.
 
+The press is ``glass_press``, transparent above its foot ring as the thesis describes it.
+
 One trial (:func:`table51_trial`) places the object at a random position and yaw on the
 table, captures a simulated Kinect frame with its own noise seed and runs one condition of
 :data:`pretouch.framework.CONDITIONS` through :func:`pretouch.framework.run_framework`:
