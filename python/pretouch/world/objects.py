@@ -105,12 +105,19 @@ def coffee_press() -> ObjectSpec:
     Lifting by the lid or the knob lifts that part alone, not the press, so a grasp there
     ends ``"loose_part"`` (docs/world.md); only the base, beaker and handle hold the press.
     """
-    o = ObjectSpec("coffee_press", mass=0.55)
-    o.add("base", _w.make_cylinder(0.040, 0.015, 40), material("plastic"))
-    o.add("beaker", _w.make_cylinder(0.0375, 0.120, 40), material("glass"), (0, 0, 0.015))
-    o.add("lid", _w.make_cylinder(0.040, 0.015, 40), material("steel"), (0, 0, 0.135), fixed=False)
-    o.add("knob", _w.make_cylinder(0.008, 0.030, 16), material("steel"), (0, 0, 0.150), fixed=False)
-    o.add("handle", _w.make_box(0.015, 0.020, 0.090), material("plastic"), (0.050, 0, 0.030))
+    return _french_press("coffee_press", 0.015, 0.120, top="steel", handle="plastic")
+
+
+def _french_press(kind: str, foot: float, beaker: float, top: str, handle: str) -> ObjectSpec:
+    """The 350 ml press: a plastic foot ring ``foot`` high [m] under a glass beaker
+    ``beaker`` high (their sum 0.135 m), a loose lid and knob of material ``top``, a handle
+    of material ``handle``."""
+    o = ObjectSpec(kind, mass=0.55)
+    o.add("base", _w.make_cylinder(0.040, foot, 40), material("plastic"))
+    o.add("beaker", _w.make_cylinder(0.0375, beaker, 40), material("glass"), (0, 0, foot))
+    o.add("lid", _w.make_cylinder(0.040, 0.015, 40), material(top), (0, 0, 0.135), fixed=False)
+    o.add("knob", _w.make_cylinder(0.008, 0.030, 16), material(top), (0, 0, 0.150), fixed=False)
+    o.add("handle", _w.make_box(0.015, 0.020, 0.090), material(handle), (0.050, 0, 0.030))
     return o
 
 
@@ -137,13 +144,7 @@ def glass_press() -> ObjectSpec:
     shadow on the table. As on :func:`coffee_press`, only the base, beaker and handle hold
     the press.
     """
-    o = ObjectSpec("glass_press", mass=0.55)
-    o.add("base", _w.make_cylinder(0.040, 0.025, 40), material("plastic"))
-    o.add("beaker", _w.make_cylinder(0.0375, 0.110, 40), material("glass"), (0, 0, 0.025))
-    o.add("lid", _w.make_cylinder(0.040, 0.015, 40), material("pet"), (0, 0, 0.135), fixed=False)
-    o.add("knob", _w.make_cylinder(0.008, 0.030, 16), material("pet"), (0, 0, 0.150), fixed=False)
-    o.add("handle", _w.make_box(0.015, 0.020, 0.090), material("pet"), (0.050, 0, 0.030))
-    return o
+    return _french_press("glass_press", 0.025, 0.110, top="pet", handle="pet")
 
 
 def juice_bottle() -> ObjectSpec:
