@@ -1,9 +1,9 @@
 """One Table 5.1 trial's time per stage, one core (goal: 0.5 s for the whole trial).
 
-For each of Table 5.1's objects (the glass press, the partially transparent bottle), the full framework
-(Algorithm 1) and, as references in the same run on the same scenes: the baseline (the
-original planner on the Kinect points: capture, segmentation, plan, execute) and the
-framework with the probes' range gate off (``SimulatedRobot(sensing_range=None)``: every
+For each of Table 5.1's objects (the glass press, the partially transparent bottle), the
+full framework (Algorithm 1) and, as references in the same run on the same scenes: the
+baseline (the original planner on the Kinect points: capture, segmentation, plan, execute)
+and the framework with the probes' range gate off (``SimulatedRobot(sensing_range=None)``: every
 seashell reading simulated, the probes as before docs/decisions.md S1). The table prints
 each stage's median time over the seeds and its share of the trial, for the framework and
 the baseline; then the trial's ratio to the 0.5 s goal, to the baseline and to the

@@ -97,7 +97,6 @@ def test_knob_and_lid_grasps_come_away_and_a_body_grasp_holds():
     assert 2 * 0.0375 * math.cos(2 * math.pi / 40) < side.width <= 2 * 0.0375 + 1e-6
 
 
-
 def test_glass_press_is_the_thesis_press_seen_only_at_its_bottom():
     """Decision 31: every part above the 25 mm foot ring returns no depth, so the camera's
     object points are the ring's, the segmentation still finds the press from them, and
@@ -127,9 +126,24 @@ def test_glass_press_is_the_thesis_press_seen_only_at_its_bottom():
 
     trace = run_framework(SimulatedRobot(trial_scene("glass_press", 0), seed=0),
                           FrameworkParams.preset("thesis", "map_no_probe"), observer=observer)
-    assert trace.termination != "no_object", trace.reason
+    assert trace.termination != "no_object", trace.detail
     heights = seen["object"][:, 2] - TABLE
     # Kinect noise (a few mm at 1.2 m) aside, no point comes from above the ring.
     assert heights.max() < 0.025 + 0.01, heights.max()
     # The priors put cells of the object's cloud well up the unseen beaker.
     assert (seen["cloud"][:, 2] - TABLE).max() > 0.08
+
+
+def test_a_15_mm_foot_ring_alone_is_not_found(monkeypatch):
+    """Why the glass press's ring is 25 mm (decision 31): with the coffee press's 15 mm ring
+    and everything above it transparent, only 5 mm of points rise above the segmentation's
+    10 mm table band, no cluster forms, and the trial ends ``no_object``."""
+    from pretouch.experiments.ch5 import trial_scene
+    from pretouch.framework import FrameworkParams, SimulatedRobot, run_framework
+    from pretouch.world import objects
+
+    monkeypatch.setitem(objects.LIBRARY, "low_ring_press",
+                        lambda: objects._french_press("low_ring_press", 0.015, 0.120, top="pet", handle="pet"))
+    trace = run_framework(SimulatedRobot(trial_scene("low_ring_press", 0), seed=0),
+                          FrameworkParams.preset("thesis", "map_no_probe"))
+    assert trace.termination == "no_object", (trace.termination, trace.detail)
