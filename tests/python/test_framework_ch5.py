@@ -8,7 +8,7 @@ from pretouch.experiments.runner import wilson_interval
 
 def test_tasks_share_seeds_across_conditions():
     tasks = ch5.table51_tasks(3)
-    assert len(tasks) == 2 * 3 * 3
+    assert len(tasks) == 2 * len(ch5.CONDITIONS) * 3
     seeds = {}
     for config, seed in tasks:
         seeds.setdefault((config["object"], config["condition"]), []).append(seed)

@@ -8,7 +8,10 @@ table, captures a simulated Kinect frame with its own noise seed and runs one co
 
 - ``baseline``: the original cluster planner (plain PCA) on the segmented Kinect points;
 - ``map_no_probe``: weighted PCA on the map with priors, no probing;
-- ``framework``: Algorithm 1 (weighted PCA, stability, pretouch exploration).
+- ``framework``: Algorithm 1 (weighted PCA, stability, pretouch exploration);
+- ``framework_plus``: beyond the thesis, the framework with side grasps around a round
+  footprint and up to five executions, each after an approach that met the object
+  (docs/decisions.md F17-F18).
 
 :func:`run_table51` runs the trials through :func:`pretouch.experiments.runner.run_trials`
 and :func:`summarize` gives success rates with Wilson 95 % intervals and probe counts.
@@ -27,8 +30,8 @@ from ..world import Scene
 from ..world.scene import ObjectEntry
 from .runner import run_trials, wilson_interval
 
-__all__ = ["OBJECTS", "THESIS_TABLE51", "trial_scene", "table51_trial", "held_parts", "table51_tasks", "run_table51",
-           "summarize", "report", "plot_table51", "write_table51", "write_threshold_sweep"]
+__all__ = ["OBJECTS", "THESIS_TABLE51", "trial_scene", "table51_trial", "held_parts", "executions", "table51_tasks",
+           "run_table51", "summarize", "report", "plot_table51", "write_table51", "write_threshold_sweep"]
 
 #: Table 5.1's objects: the thesis's name -> the library kind. The press is the one the
 #: thesis describes, seen by the Kinect only at its bottom (docs/decisions.md entry 31);
@@ -79,7 +82,14 @@ def table51_trial(config: dict, seed: int) -> dict:
     return {"x": round(e.x, 5), "y": round(e.y, 5), "yaw_deg": round(e.yaw_deg, 3),
             "termination": trace.termination, "outcome": trace.outcome, "success": trace.success,
             "probes": trace.probes, "rounds": trace.rounds, "held": held_parts(trace),
-            "detail": trace.detail[:200]}
+            "executions": executions(trace), "detail": trace.detail[:200]}
+
+
+def executions(trace) -> int:
+    """How many grasps the trial executed: 0, 1, or with ``max_attempts`` (docs/decisions.md
+    F18) up to that many, the approaches before the last one having met the object."""
+    ex = [e for e in trace.events if e["kind"] == "execute"]
+    return int(ex[-1].get("attempts", 1)) if ex else 0
 
 
 def held_parts(trace) -> str:
@@ -145,17 +155,19 @@ def summarize(rows: list[dict]) -> list[dict]:
     out = []
     for (obj, cond, threshold), rs in groups.items():
         base, counts, probes = cell_statistics(rs)
+        execs = [int(r["executions"]) for r in rs if r.get("executions", "") != ""]
         out.append({"object": obj, "condition": cond, **({"threshold": float(threshold)} if threshold != "" else {}),
                     **base, "probe_histogram": dict(sorted(Counter(probes).items())),
-                    "within_5_probes": sum(p <= 5 for p in probes), **counts})
+                    "within_5_probes": sum(p <= 5 for p in probes),
+                    "mean_executions": float(np.mean(execs)) if execs else None, **counts})
     return out
 
 
 def report(summary: list[dict]) -> str:
     """Markdown table of :func:`summarize`'s rows with the thesis's Table 5.1 beside them."""
     lines = ["| object | condition | s_t | trials | success | rate [Wilson 95 %] | mean probes | probes: trials "
-             "| within 5 | terminations | outcomes | successes held | thesis |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| within 5 | terminations | outcomes | successes held | executions | thesis |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for s in summary:
         probes, n, ok = THESIS_TABLE51.get(s["object"], (None, None, None))
         thesis = f"{ok}/{n} ({100 * ok / n:.0f} %), {probes} probes" if s["condition"] == "framework" and n else ""
@@ -164,10 +176,11 @@ def report(summary: list[dict]) -> str:
         hist = " ".join(f"{k}:{v}" for k, v in s["probe_histogram"].items())
         held = ", ".join(f"{k} {v}" for k, v in sorted(s["held_by_successes"].items()))
         st = f"{s['threshold']:g}" if "threshold" in s else ""
+        execs = f"{s['mean_executions']:.2f}" if s.get("mean_executions") is not None else ""
         lines.append(f"| {s['object']} | {s['condition']} | {st} | {s['trials']} | {s['successes']} | "
                      f"{100 * s['rate']:.0f} % [{100 * s['wilson_low']:.0f}, {100 * s['wilson_high']:.0f}] | "
                      f"{s['mean_probes']:.2f} | {hist} | {s['within_5_probes']} | {terms} | {outcomes} | {held} "
-                     f"| {thesis} |")
+                     f"| {execs} | {thesis} |")
     return "\n".join(lines) + "\n"
 
 

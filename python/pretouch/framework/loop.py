@@ -33,6 +33,7 @@ from ..mapping.probe import insert_probe
 from ..perception import ShadowParams, TabletopParams, find_table_shadows, segment_tabletop
 from ..world import Gripper
 from .clearance import hand_clearance
+from .round_footprint import fit_round_footprint, round_side_grasps
 from .observer import Observer, ObserverFailed, box_corners
 from .trace import Trace
 
@@ -56,7 +57,10 @@ TERMINATIONS = {
 }
 
 #: Table 5.1's conditions: what the planner sees and whether the loop probes.
-CONDITIONS = ("baseline", "map_no_probe", "framework")
+CONDITIONS = ("baseline", "map_no_probe", "framework", "framework_plus")
+
+#: Grasps the ``framework_plus`` condition may try (docs/decisions.md F18).
+FRAMEWORK_PLUS_ATTEMPTS = 5
 
 
 @dataclass
@@ -110,6 +114,17 @@ class FrameworkParams:
         hand is tested against the cells, not their centres (docs/decisions.md F15). Map
         conditions only; the Kinect points (the baseline, F14's fallback) keep the planner's
         own margin.
+    round_side_grasps : bool
+        When the object's points have a round outline
+        (:func:`pretouch.framework.round_footprint.fit_round_footprint`), put side grasps
+        around the fitted footprint before the planner's candidates each round
+        (docs/decisions.md F17; beyond the thesis). Map conditions only.
+    max_attempts : int
+        Grasps tried, >= 1: an execution whose approach met the object (``collision``) is
+        followed by the next grasp in the fallback order, up to this many in all
+        (docs/decisions.md F18; beyond the thesis: 1, one execution, is Algorithm 1). It
+        assumes the robot's ``execute`` stops at the first unexpected contact and leaves the
+        object where it stood (a guarded approach, as the PR2's contact-reactive grasping).
     reach_pregrasp : bool
         A grasp counts as reachable only when its pregrasp pose is too (the execution
         starts there: :func:`pretouch.world.grasp` refuses it otherwise); off, the grasp
@@ -151,6 +166,8 @@ class FrameworkParams:
     stuck_grasp: str = "most_stable"
     check_hand: bool = True
     cell_margin: bool = True
+    round_side_grasps: bool = False
+    max_attempts: int = 1
     reach_pregrasp: bool = True
     plan_on_points_when_empty: bool = True
     object_margin: float = 0.02
@@ -178,6 +195,11 @@ class FrameworkParams:
             raise ValueError(f"check_hand must be a bool, got {self.check_hand!r}")
         if not isinstance(self.cell_margin, (bool, np.bool_)):
             raise ValueError(f"cell_margin must be a bool, got {self.cell_margin!r}")
+        if not isinstance(self.round_side_grasps, (bool, np.bool_)):
+            raise ValueError(f"round_side_grasps must be a bool, got {self.round_side_grasps!r}")
+        if isinstance(self.max_attempts, bool) or not isinstance(self.max_attempts, (int, np.integer)) \
+                or self.max_attempts < 1:
+            raise ValueError(f"max_attempts must be an integer >= 1, got {self.max_attempts!r}")
         if not isinstance(self.reach_pregrasp, (bool, np.bool_)):
             raise ValueError(f"reach_pregrasp must be a bool, got {self.reach_pregrasp!r}")
         if not isinstance(self.plan_on_points_when_empty, (bool, np.bool_)):
@@ -213,6 +235,8 @@ class FrameworkParams:
             p = replace(p, cloud="kinect", probe=False, check_hand=False)
         elif condition == "map_no_probe":
             p = replace(p, probe=False, check_hand=False)
+        elif condition == "framework_plus":  # beyond the thesis: F17 and F18
+            p = replace(p, round_side_grasps=True, max_attempts=FRAMEWORK_PLUS_ATTEMPTS)
         elif condition != "framework":
             raise ValueError(f"condition must be one of {CONDITIONS}, got {condition!r}")
         return p.validate()
@@ -379,6 +403,14 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
     observe("segmentation", points=frame.points, origin=frame.origin, object_points=obj, shadow_points=shadow,
             table=table)
 
+    # F17: a round outline of the object's points (None: not round, or the option off).
+    round_fp = (fit_round_footprint(obj, seed=seg_seed) if params.round_side_grasps and params.cloud == "map"
+                else None)
+    if params.round_side_grasps:
+        trace.event("round_footprint", found=round_fp is not None,
+                    centre=list(round_fp.centre) if round_fp else None,
+                    radius=round_fp.radius if round_fp else None)
+
     occ_map = None
     if params.cloud == "map":
         with clock("map"):
@@ -433,16 +465,25 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                 plan = grasping.plan_grasps(obj, None, params.planner)
             trace.event("plan", round=trace.rounds, cloud_points=len(obj), candidates=len(plan.grasps),
                         best=_grasp(plan.grasps[0]) if len(plan.grasps) else None, source="kinect_points")
-        if not len(plan.grasps):
+        grasps = list(plan.grasps)
+        if round_fp is not None and len(points):
+            # F17: the side grasps the round outline allows come first.
+            best = grasps[0] if grasps else None
+            extra = round_side_grasps(round_fp, table_height, float(np.max(points[:, 2])), params.planner,
+                                      quality=float(best.quality) if best else 0.0,
+                                      probability=float(best.probability) if best else 0.5, gripper=gripper)
+            trace.event("round_side_grasps", round=trace.rounds, candidates=len(extra))
+            grasps = extra + grasps
+        if not grasps:
             return trace.finish("no_candidate", "the planner returned no grasp")
-        reachable = [g for g in plan.grasps if _reachable(g, robot.reach, params.reach_pregrasp)]
+        reachable = [g for g in grasps if _reachable(g, robot.reach, params.reach_pregrasp)]
         if observe:
-            g0 = (reachable or plan.grasps)[0]
+            g0 = (reachable or grasps)[0]
             observe("plan", round=trace.rounds, pca_box=box_corners(grasping.find_object_box(obj)),
                     weighted_box=box_corners(plan.box), wrist=np.asarray(g0.wrist, float), opening=float(g0.opening),
                     family=g0.family, reachable=bool(reachable))
         if not reachable:
-            return trace.finish("no_reachable_grasp", f"none of {len(plan.grasps)} candidates is reachable")
+            return trace.finish("no_reachable_grasp", f"none of {len(grasps)} candidates is reachable")
         if not params.probe:
             return _execute(robot, reachable[0], trace, clock, "unchecked_grasp")
         with clock("stability"):
@@ -461,7 +502,8 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                         s_l=float(s.left.stability), s_r=float(s.right.stability), stable=bool(s.stable))
             if s.stable:
                 if hand_ok(g):
-                    return _execute(robot, g, trace, clock, "stable_grasp")
+                    return _execute(robot, g, trace, clock, "stable_grasp", params.max_attempts,
+                                    _fallback_order(reachable, judge, params, hand_ok))
                 continue  # a stable grasp whose hand would enter the object: the next candidate
             for c, other in ((s.left, s.right), (s.right, s.left)):
                 if not c.needs_probe or (probed and not params.probe_all_unstable):
@@ -474,8 +516,7 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                     continue
                 wrist, direction, opening, backoff, kind = pose
                 if probes >= params.probe_budget:
-                    return _stuck(robot, _fallback(reachable, judge, params, hand_ok), params, trace, clock,
-                                  "probe_budget")
+                    return _stuck(robot, reachable, judge, params, trace, clock, "probe_budget", hand_ok)
                 with clock("probe"):
                     result = robot.probe(wrist, direction, bool(c.left), opening,
                                          max_distance=backoff + params.probe_overshoot)
@@ -504,8 +545,7 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                 break
             trace.event("skip", round=trace.rounds, rank=rank, reason="no reachable probe")
         if not probed:
-            return _stuck(robot, _fallback(reachable, judge, params, hand_ok), params, trace, clock,
-                          "no_reachable_probe")
+            return _stuck(robot, reachable, judge, params, trace, clock, "no_reachable_probe", hand_ok)
         trace.rounds += 1
 
 
@@ -546,21 +586,36 @@ def _probe_pose(grasp_wrist, c, other, stab_params, reach: dict, mode: str):
     return None
 
 
-def _execute(robot, g, trace: Trace, clock: _Clock, termination: str) -> None:
-    with clock("execute"):
-        out = robot.execute(g)
+def _execute(robot, g, trace: Trace, clock: _Clock, termination: str, max_attempts: int = 1, more=()) -> None:
+    """Executes ``g``; with ``max_attempts`` > 1 (F18), an approach that met the object
+    (``collision``) is followed by the next grasp of ``more`` (skipping ``g``), up to
+    ``max_attempts`` executions, each failed one an ``attempt`` event."""
+    more = (c for c in more if c is not g)
+    attempt = 1
+    while True:
+        with clock("execute"):
+            out = robot.execute(g)
+        if out.outcome != "collision" or attempt >= max_attempts:
+            break
+        nxt = next(more, None)
+        if nxt is None:
+            break
+        trace.event("attempt", attempt=attempt, grasp=_grasp(g), outcome=out.outcome, reason=out.reason)
+        g, attempt = nxt, attempt + 1
     if clock.observe:
         clock.observe("execute", wrist=np.asarray(g.wrist, float), opening=float(g.opening), outcome=out.outcome,
                       held=tuple(out.held))
-    trace.event("execute", grasp=_grasp(g), outcome=out.outcome, reason=out.reason, held=list(out.held))
+    extra = {"attempts": attempt} if max_attempts > 1 else {}
+    trace.event("execute", grasp=_grasp(g), outcome=out.outcome, reason=out.reason, held=list(out.held), **extra)
     trace.finish(termination, "", outcome=out.outcome)
 
 
-def _fallback(reachable, judge, params: FrameworkParams, hand_ok=lambda g: True):
-    """The grasp executed when stuck: the first reachable one, or (``stuck_grasp`` =
-    "most_stable") the reachable one whose less certain finger is the most certain,
-    min(s_l, s_r) on the current map (the first of equals); with ``hand_ok`` (F12) the
-    first in that order whose hand is clear, else the first in that order."""
+def _fallback_order(reachable, judge, params: FrameworkParams, hand_ok=lambda g: True):
+    """The reachable grasps in the order the loop executes them when stuck: the planner's
+    order, or (``stuck_grasp`` = "most_stable") by the less certain finger's certainty,
+    min(s_l, s_r) on the current map, most certain first (the first of equals first);
+    with ``hand_ok`` (F12) those whose hand is clear before the others. A generator: a
+    hand is tested only when its grasp is asked for."""
     order = list(range(len(reachable)))
     if params.stuck_grasp == "most_stable":
         scores = []
@@ -568,13 +623,24 @@ def _fallback(reachable, judge, params: FrameworkParams, hand_ok=lambda g: True)
             s = judge.evaluate(g.wrist)
             scores.append(min(float(s.left.stability), float(s.right.stability)))
         order.sort(key=lambda i: -scores[i])  # stable: the first of equals stays first
+    blocked = []
     for i in order:
         if hand_ok(reachable[i]):
-            return reachable[i]
-    return reachable[order[0]]
+            yield reachable[i]
+        else:
+            blocked.append(i)
+    for i in blocked:
+        yield reachable[i]
 
 
-def _stuck(robot, g, params: FrameworkParams, trace: Trace, clock: _Clock, termination: str) -> None:
+def _fallback(reachable, judge, params: FrameworkParams, hand_ok=lambda g: True):
+    """The grasp executed when stuck: the first of :func:`_fallback_order`."""
+    return next(_fallback_order(reachable, judge, params, hand_ok))
+
+
+def _stuck(robot, reachable, judge, params: FrameworkParams, trace: Trace, clock: _Clock, termination: str,
+           hand_ok=lambda g: True) -> None:
     if params.execute_when_stuck:
-        return _execute(robot, g, trace, clock, termination)
+        order = _fallback_order(reachable, judge, params, hand_ok)
+        return _execute(robot, next(order), trace, clock, termination, params.max_attempts, order)
     trace.finish(termination, "")
