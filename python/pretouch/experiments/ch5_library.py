@@ -11,8 +11,9 @@ Two scenes per library kind that fits the gripper (:func:`fitting_kinds`):
   cluster whose centroid is nearest it; the row says whether that cluster was object 0
   (``target_found``: the true object nearest the chosen cluster's centroid).
 
-Each scene runs the ``baseline`` (the original planner on the Kinect points) and the
-``framework`` (Algorithm 1) conditions on the same seeds, through the shared runner
+Each scene runs the ``baseline`` (the original planner on the Kinect points), the
+``framework`` (Algorithm 1) and the ``framework_plus`` (beyond the thesis:
+docs/decisions.md F17-F18) conditions on the same seeds, through the shared runner
 (:func:`pretouch.experiments.runner.run_trials`: Dask, resumable CSV, seeded);
 :func:`summarize` gives success by object, scene and condition with Wilson 95 % intervals.
 ``pretouch reproduce ch5-library --trials N``.
@@ -27,14 +28,14 @@ from .. import _checks
 from ..framework import FrameworkParams, SimulatedRobot, derive_seed, run_framework
 from ..world import LIBRARY, library_object, random_scene
 from ..world.gripper import GripperParams
-from .ch5 import CAMERA_TARGET, cell_statistics, held_parts, trial_scene
+from .ch5 import CAMERA_TARGET, cell_statistics, executions, held_parts, trial_scene
 from .runner import run_trials, wilson_interval
 
 __all__ = ["SCENES", "LIBRARY_CONDITIONS", "fitting_kinds", "clutter_scene", "library_trial", "library_tasks",
            "run_library", "summarize", "report", "write_library"]
 
 SCENES = ("alone", "clutter")
-LIBRARY_CONDITIONS = ("baseline", "framework")
+LIBRARY_CONDITIONS = ("baseline", "framework", "framework_plus")
 #: Objects per cluttered scene, the target included (drawn uniformly per trial).
 CLUTTER_OBJECTS = (2, 4)
 
@@ -71,7 +72,7 @@ def _true_object(scene, centroid_xy) -> int:
 
 def library_trial(config: dict, seed: int) -> dict:
     """One trial: ``config`` {"object": library kind, "scene": "alone" | "clutter",
-    "condition": "baseline" | "framework", "preset": "thesis" | "deployed", optionally
+    "condition": one of LIBRARY_CONDITIONS, "preset": "thesis" | "deployed", optionally
     "check_hand" and "exclude_other_objects" (docs/decisions.md F12, F13, overriding the
     preset's)}; the row."""
     kind, where, condition = config["object"], config["scene"], config["condition"]
@@ -97,7 +98,7 @@ def library_trial(config: dict, seed: int) -> dict:
     return {"objects": len(scene.objects), "x": round(target.x, 5), "y": round(target.y, 5),
             "yaw_deg": round(target.yaw_deg, 3), "target_found": bool(found), "termination": trace.termination,
             "outcome": trace.outcome, "success": trace.success, "probes": trace.probes, "rounds": trace.rounds,
-            "held": held_parts(trace),
+            "held": held_parts(trace), "executions": executions(trace),
             "detail": trace.detail[:200]}  # no wall times: the table is the same bytes on any cluster
 
 
