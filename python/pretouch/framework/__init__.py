@@ -5,6 +5,8 @@
 - :mod:`.loop` -- :func:`run_framework`, :class:`FrameworkParams` (thesis text by default,
   ``FrameworkParams.preset("deployed")``), the named terminations
 - :mod:`.trace` -- :class:`Trace`, the full record of a run, as JSON
+- :mod:`.round_footprint` -- side grasps around a round footprint (the ``framework_plus``
+  condition, beyond the thesis)
 
 Example (about a second)::
 

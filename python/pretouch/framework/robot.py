@@ -157,7 +157,10 @@ class Robot(Protocol):
         cannot take gives stop reason "blocked: ..."."""
 
     def execute(self, grasp) -> GraspOutcome:
-        """Executes a :class:`pretouch.grasping.GraspCandidate` (its ``wrist``, ``opening``)."""
+        """Executes a :class:`pretouch.grasping.GraspCandidate` (its ``wrist``, ``opening``).
+        With ``FrameworkParams.max_attempts`` > 1 the loop executes another grasp after a
+        ``collision``: a robot offering that stops its approach at the first unexpected
+        contact and leaves the object in place (docs/decisions.md F18)."""
 
 
 class SimulatedRobot:
