@@ -19,16 +19,17 @@ import time
 from collections import Counter
 from pathlib import Path
 
-from pretouch.experiments.ch5 import OBJECTS, table51_tasks, table51_trial
+from pretouch.experiments.ch5 import table51_tasks, table51_trial
 from pretouch.experiments.runner import run_trials
 from pretouch.framework import CONDITIONS
+from pretouch.world import LIBRARY
 
 GOAL = 120.0  # [s] for 200 trials of one object
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--object", default="juice_bottle", choices=tuple(OBJECTS.values()) + ("coffee_press",))
+    ap.add_argument("--object", default="juice_bottle", choices=sorted(LIBRARY))
     ap.add_argument("--trials", type=int, default=200)
     ap.add_argument("--conditions", default="framework", help=f"comma-separated, of {', '.join(CONDITIONS)}")
     ap.add_argument("--workers", type=int, default=2)

@@ -79,6 +79,13 @@ def test_round_side_grasps_straddle_the_centre_with_the_palm_off_the_rim():
         assert g.opening == planner.returned_opening and g.family == "round_side"
 
 
+def test_round_side_grasps_refuse_a_bad_footprint_or_height():
+    with pytest.raises(ValueError, match="footprint"):
+        round_side_grasps(RoundFootprint((0.0, float("nan")), 0.04, 0.0, 1.0), 0.75, 0.87, PlannerParams())
+    with pytest.raises(ValueError, match="top"):
+        round_side_grasps(RoundFootprint((0.0, 0.0), 0.04, 0.0, 1.0), 0.75, float("inf"), PlannerParams())
+
+
 def test_a_round_side_grasp_holds_the_glass_press_away_from_its_handle():
     # The press at (0.05, 0) with yaw 90 deg: its handle points at +y. A grasp from -x
     # closes along y... into the handle; one from -y (the handle behind) holds the beaker.

@@ -172,12 +172,15 @@ def round_side_grasps(footprint: RoundFootprint, table_height: float, top: float
     for name, v in (("table_height", table_height), ("top", top)):
         if not np.isfinite(v):
             raise ValueError(f"{name} must be finite [m], got {v!r}")
+    if not (np.all(np.isfinite(footprint.centre)) and np.isfinite(footprint.radius) and footprint.radius > 0):
+        raise ValueError(f"footprint must have a finite centre and a radius > 0 m, got {footprint!r}")
     if not (np.isfinite(yaw_step_deg) and 0 < yaw_step_deg <= 180):
         raise ValueError(f"yaw_step_deg must be in (0, 180], got {yaw_step_deg!r}")
     if not (np.isfinite(palm_margin) and palm_margin >= 0):
         raise ValueError(f"palm_margin must be >= 0 m, got {palm_margin!r}")
     gripper = gripper or Gripper()
-    boxes = {name: (np.asarray(b, float), np.asarray(h, float)) for name, b, h in gripper.boxes(np.eye(4), 0.09)}
+    boxes = {name: (np.asarray(b, float), np.asarray(h, float))
+             for name, b, h in gripper.boxes(np.eye(4), gripper.max_opening)}
     palm_face = float(boxes["palm"][0][0, 3] + boxes["palm"][1][0])  # wrist x of the palm's front
     pad_half_height = float(boxes["left_finger"][1][2])
     centre = np.array([footprint.centre[0], footprint.centre[1]])
