@@ -489,6 +489,16 @@ and part (n,).)doc")
       .def_property_readonly("collision_object", [](const GraspResult& r) -> py::object {
         return r.collision.hit ? py::object(py::int_(r.collision.object)) : py::object(py::none());
       })
+      .def_property_readonly("collision_part", [](const GraspResult& r) -> py::object {
+        return r.collision.hit ? py::object(py::int_(r.collision.part)) : py::object(py::none());
+      })
+      .def_property_readonly(
+          "collision_distance",
+          [](const GraspResult& r) -> py::object {
+            return r.collision.hit ? py::object(py::float_(r.collision_distance)) : py::object(py::none());
+          },
+          "[m] how far before the grasp pose, along the approach, the first contact was found "
+          "(None without a collision; the step approach_step further back was clear)")
       .def("__repr__", [](const GraspResult& r) {
         return "GraspResult(outcome='" + std::string(to_string(r.outcome)) + "', reason='" + r.reason + "')";
       });
@@ -531,6 +541,21 @@ and part (n,).)doc")
             return py::make_tuple(c.box, c.object, c.part);
           },
           py::arg("world"), py::arg("wrist"), py::arg("opening"))
+      .def(
+          "collisions",
+          [](const Gripper& g, const World& w, const py::handle& wrist, double opening) {
+            // Each box on its own: collision() names only the first box that hits, and a
+            // reactive controller needs to know whether both fingertips touch.
+            py::list out;
+            for (const Obb& box : g.boxes(pose_arg(wrist, "wrist"), opening)) {
+              const Collision c = find_collision(w, {box});
+              if (c.hit) out.append(py::make_tuple(c.box, c.object, c.part));
+            }
+            return out;
+          },
+          py::arg("world"), py::arg("wrist"), py::arg("opening"),
+          "Every box (palm, left_finger, right_finger) that overlaps the table or an object at the wrist\n"
+          "pose, as a list of (box, object, part): collision() tested box by box.")
       .def(
           "first_collision",
           [](const Gripper& g, const World& w, const py::handle& wrists, double opening) -> py::object {

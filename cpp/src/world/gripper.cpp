@@ -301,6 +301,7 @@ GraspResult execute_grasp(const World& world, const Gripper& gripper, const Eige
     if (c.hit) {
       r.outcome = GraspOutcome::Collision;
       r.collision = c;
+      r.collision_distance = back;
       r.object = c.object;
       s << c.box << " hits " << name_of(world, c.object) << " " << back << " m before the grasp pose";
       r.reason = s.str();

@@ -31,7 +31,7 @@ from ..mapping import MapParams
 from ..mapping.pipeline import build_map
 from ..mapping.probe import insert_probe
 from ..perception import ShadowParams, TabletopParams, find_table_shadows, segment_tabletop
-from ..world import Gripper
+from ..world import Gripper, ReactiveParams
 from .clearance import hand_clearance
 from .round_footprint import fit_round_footprint, round_side_grasps
 from .observer import Observer, ObserverFailed, box_corners
@@ -61,6 +61,9 @@ CONDITIONS = ("baseline", "map_no_probe", "framework", "framework_plus")
 
 #: Grasps the ``framework_plus`` condition may try (docs/decisions.md F18).
 FRAMEWORK_PLUS_ATTEMPTS = 5
+#: ``framework_plus``'s reactive execution (F19): the reactive approach's stops and closes,
+#: without its side steps (a fingertip's contact ends the execution; F18 tries the next grasp).
+FRAMEWORK_PLUS_REACTIVE = ReactiveParams(num_tries=0)
 
 
 @dataclass
@@ -119,6 +122,14 @@ class FrameworkParams:
         (:func:`pretouch.framework.round_footprint.fit_round_footprint`), put side grasps
         around the fitted footprint before the planner's candidates each round
         (docs/decisions.md F17; beyond the thesis). Map conditions only.
+    reactive : ReactiveParams or None
+        Execute every grasp with the PR2's contact-reactive approach of the framework the
+        thesis built on (Hsiao et al. 2010, its ref. [27]; :func:`pretouch.world.reactive_grasp`):
+        a palm contact, or a fingertip's within ``goal_threshold`` of the grasp pose, closes
+        the hand where it stopped; a single fingertip's contact side-steps up to
+        ``num_tries`` times. None (the default): the planned approach, whose first contact
+        is a ``collision`` (docs/decisions.md F19; ``framework_plus``: stop-and-close,
+        ``num_tries`` 0).
     max_attempts : int
         Grasps tried, >= 1: an execution whose approach met the object (``collision``) is
         followed by the next grasp in the fallback order, up to this many in all
@@ -167,6 +178,7 @@ class FrameworkParams:
     check_hand: bool = True
     cell_margin: bool = True
     round_side_grasps: bool = False
+    reactive: ReactiveParams | None = None
     max_attempts: int = 1
     reach_pregrasp: bool = True
     plan_on_points_when_empty: bool = True
@@ -197,6 +209,10 @@ class FrameworkParams:
             raise ValueError(f"cell_margin must be a bool, got {self.cell_margin!r}")
         if not isinstance(self.round_side_grasps, (bool, np.bool_)):
             raise ValueError(f"round_side_grasps must be a bool, got {self.round_side_grasps!r}")
+        if self.reactive is not None:
+            if not isinstance(self.reactive, ReactiveParams):
+                raise ValueError(f"reactive must be None or a ReactiveParams, got {self.reactive!r}")
+            self.reactive.validate()
         if isinstance(self.max_attempts, bool) or not isinstance(self.max_attempts, (int, np.integer)) \
                 or self.max_attempts < 1:
             raise ValueError(f"max_attempts must be an integer >= 1, got {self.max_attempts!r}")
@@ -235,8 +251,8 @@ class FrameworkParams:
             p = replace(p, cloud="kinect", probe=False, check_hand=False)
         elif condition == "map_no_probe":
             p = replace(p, probe=False, check_hand=False)
-        elif condition == "framework_plus":  # beyond the thesis: F17 and F18
-            p = replace(p, round_side_grasps=True, max_attempts=FRAMEWORK_PLUS_ATTEMPTS)
+        elif condition == "framework_plus":  # beyond the thesis: F17, F18 and F19
+            p = replace(p, round_side_grasps=True, max_attempts=FRAMEWORK_PLUS_ATTEMPTS, reactive=FRAMEWORK_PLUS_REACTIVE)
         elif condition != "framework":
             raise ValueError(f"condition must be one of {CONDITIONS}, got {condition!r}")
         return p.validate()
@@ -485,7 +501,7 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
         if not reachable:
             return trace.finish("no_reachable_grasp", f"none of {len(grasps)} candidates is reachable")
         if not params.probe:
-            return _execute(robot, reachable[0], trace, clock, "unchecked_grasp")
+            return _execute(robot, reachable[0], trace, clock, "unchecked_grasp", reactive=params.reactive)
         with clock("stability"):
             judge = grasping.ContactStability(points, probs, stab_params)
         probed = 0
@@ -503,7 +519,7 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
             if s.stable:
                 if hand_ok(g):
                     return _execute(robot, g, trace, clock, "stable_grasp", params.max_attempts,
-                                    _fallback_order(reachable, judge, params, hand_ok))
+                                    _fallback_order(reachable, judge, params, hand_ok), params.reactive)
                 continue  # a stable grasp whose hand would enter the object: the next candidate
             for c, other in ((s.left, s.right), (s.right, s.left)):
                 if not c.needs_probe or (probed and not params.probe_all_unstable):
@@ -586,15 +602,18 @@ def _probe_pose(grasp_wrist, c, other, stab_params, reach: dict, mode: str):
     return None
 
 
-def _execute(robot, g, trace: Trace, clock: _Clock, termination: str, max_attempts: int = 1, more=()) -> None:
-    """Executes ``g``; with ``max_attempts`` > 1 (F18), an approach that met the object
-    (``collision``) is followed by the next grasp of ``more`` (skipping ``g``), up to
-    ``max_attempts`` executions, each failed one an ``attempt`` event."""
+def _execute(robot, g, trace: Trace, clock: _Clock, termination: str, max_attempts: int = 1, more=(),
+             reactive: ReactiveParams | None = None) -> None:
+    """Executes ``g`` (with ``reactive``, the reactive approach: F19); with ``max_attempts``
+    > 1 (F18), an approach that met the object (``collision``) is followed by the next
+    grasp of ``more`` (skipping ``g``), up to ``max_attempts`` executions, each failed one
+    an ``attempt`` event."""
     more = (c for c in more if c is not g)
     attempt = 1
     while True:
         with clock("execute"):
-            out = robot.execute(g)
+            # Robots without the reactive execution keep the one-argument call.
+            out = robot.execute(g) if reactive is None else robot.execute(g, reactive=reactive)
         if out.outcome != "collision" or attempt >= max_attempts:
             break
         nxt = next(more, None)
@@ -642,5 +661,5 @@ def _stuck(robot, reachable, judge, params: FrameworkParams, trace: Trace, clock
            hand_ok=lambda g: True) -> None:
     if params.execute_when_stuck:
         order = _fallback_order(reachable, judge, params, hand_ok)
-        return _execute(robot, next(order), trace, clock, termination, params.max_attempts, order)
+        return _execute(robot, next(order), trace, clock, termination, params.max_attempts, order, params.reactive)
     trace.finish(termination, "")

@@ -22,7 +22,8 @@ import numpy as np
 
 from .. import _checks
 from ..mapping.probe import ProbeReadings, probe_readings
-from ..world import KinectCamera, SeashellSensor, approach, grasp as world_grasp, move_to
+from ..world import KinectCamera, ReactiveParams, SeashellSensor, approach, grasp as world_grasp, move_to, \
+    reactive_grasp
 from ..world.gripper import GripperParams
 from ..world.sensors import SENSING_RANGE, PipeAudioModel
 
@@ -156,11 +157,14 @@ class Robot(Protocol):
         or after ``max_distance`` [m] (None: the robot's own probe length); a start pose it
         cannot take gives stop reason "blocked: ..."."""
 
-    def execute(self, grasp) -> GraspOutcome:
+    def execute(self, grasp, reactive: ReactiveParams | None = None) -> GraspOutcome:
         """Executes a :class:`pretouch.grasping.GraspCandidate` (its ``wrist``, ``opening``).
         With ``FrameworkParams.max_attempts`` > 1 the loop executes another grasp after a
         ``collision``: a robot offering that stops its approach at the first unexpected
-        contact and leaves the object in place (docs/decisions.md F18)."""
+        contact and leaves the object in place (docs/decisions.md F18). ``reactive``
+        (F19): execute with the PR2's contact-reactive approach and these values
+        (:func:`pretouch.world.reactive_grasp`; a ROS node: the reactive grasp action);
+        None: the planned approach, its first contact a ``collision``."""
 
 
 class SimulatedRobot:
@@ -241,7 +245,12 @@ class SimulatedRobot:
                                   reading_period=None if self.sensing_range is None else 1.0 / shell.rate)
         return ProbeResult(readings, motion.stop_reason, motion.travel)
 
-    def execute(self, grasp) -> GraspOutcome:
-        r = world_grasp(self.world, np.asarray(grasp.wrist, float), self.target,
-                        opening=min(float(grasp.opening), _MAX_OPENING), shoulder=self.reach["shoulder"])
-        return GraspOutcome(str(r.outcome), str(r.reason), (str(r.part_left), str(r.part_right)))
+    def execute(self, grasp, reactive: ReactiveParams | None = None) -> GraspOutcome:
+        wrist = np.asarray(grasp.wrist, float)
+        opening = min(float(grasp.opening), _MAX_OPENING)
+        if reactive is None:
+            r = world_grasp(self.world, wrist, self.target, opening=opening, shoulder=self.reach["shoulder"])
+            return GraspOutcome(str(r.outcome), str(r.reason), (str(r.part_left), str(r.part_right)))
+        rr = reactive_grasp(self.world, wrist, self.target, opening=opening, shoulder=self.reach["shoulder"],
+                            params=reactive)
+        return GraspOutcome(rr.outcome, rr.reason, (str(rr.result.part_left), str(rr.result.part_right)))

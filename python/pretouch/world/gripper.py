@@ -24,7 +24,9 @@ Reachability = _w.Reachability
 #: ``friction``, ``normal_force`` [N], ``squeeze`` [m], ``part_left``/``part_right`` (the
 #: name of the part each pad's contact lies on, "table" for the table, "" when that pad
 #: found no contact), ``part_index_left``/``part_index_right`` (that part's index, -1
-#: without a contact), ``collision_box``, ``collision_object`` (None without a collision).
+#: without a contact), ``collision_box``, ``collision_object``, ``collision_part`` and
+#: ``collision_distance`` (how far before the grasp pose the approach met it [m]; None
+#: without a collision).
 GraspResult = _w.GraspResult
 
 _GRIPPER = GripperParams()

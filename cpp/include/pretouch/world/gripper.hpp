@@ -111,6 +111,9 @@ struct GraspResult {
   /// object is `object` when both pads are on the target.
   int part_index_left = -1, part_index_right = -1;
   Collision collision;
+  /// [m] how far before the grasp pose, along the approach, the first contact was found
+  /// (collision only; the previous step, approach_step further back, was clear).
+  double collision_distance = 0.0;
 };
 
 class Gripper {
