@@ -168,6 +168,15 @@ def test_the_loop_asks_for_the_reactive_execution_and_framework_plus_uses_it():
     assert p.reactive == ReactiveParams(num_tries=0)
     for condition in ("baseline", "map_no_probe", "framework"):
         assert FrameworkParams.preset("thesis", condition).reactive is None
+    # framework_reactive is Algorithm 1 as the thesis runs it, on the PR2 code's reactive values.
+    for name in ("thesis", "deployed"):
+        r, f = FrameworkParams.preset(name, "framework_reactive"), FrameworkParams.preset(name, "framework")
+        assert r.reactive == ReactiveParams() and f.reactive is None
+        for name_ in ("probe", "cloud", "max_attempts", "round_side_grasps", "check_hand", "probe_all_unstable",
+                      "probe_budget"):
+            assert getattr(r, name_) == getattr(f, name_), name_
+        assert repr(r.map) == repr(f.map) and r.stability.threshold == f.stability.threshold
+    assert ReactiveParams() == ReactiveParams(side_step=0.015, back_step=0.03, num_tries=10, goal_threshold=0.01)
     robot = _Reactive(SCENE)
     trace = run_framework(robot, replace(FrameworkParams(), reactive=ReactiveParams(side_step=0.01)))
     assert trace.outcome == "success" and robot.executed == [ReactiveParams(side_step=0.01)]

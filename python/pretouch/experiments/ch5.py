@@ -9,9 +9,11 @@ table, captures a simulated Kinect frame with its own noise seed and runs one co
 - ``baseline``: the original cluster planner (plain PCA) on the segmented Kinect points;
 - ``map_no_probe``: weighted PCA on the map with priors, no probing;
 - ``framework``: Algorithm 1 (weighted PCA, stability, pretouch exploration);
+- ``framework_reactive``: Algorithm 1 with each grasp executed by the PR2's
+  contact-reactive approach, its own values (Hsiao et al. 2010; docs/decisions.md F19);
 - ``framework_plus``: beyond the thesis, the framework with side grasps around a round
-  footprint and up to five executions, each after an approach that met the object
-  (docs/decisions.md F17-F18).
+  footprint, up to five executions, each after an approach that met the object, and the
+  reactive approach's stops and closes (docs/decisions.md F17-F19).
 
 :func:`run_table51` runs the trials through :func:`pretouch.experiments.runner.run_trials`
 and :func:`summarize` gives success rates with Wilson 95 % intervals and probe counts.

@@ -57,7 +57,7 @@ TERMINATIONS = {
 }
 
 #: Table 5.1's conditions: what the planner sees and whether the loop probes.
-CONDITIONS = ("baseline", "map_no_probe", "framework", "framework_plus")
+CONDITIONS = ("baseline", "map_no_probe", "framework", "framework_reactive", "framework_plus")
 
 #: Grasps the ``framework_plus`` condition may try (docs/decisions.md F18).
 FRAMEWORK_PLUS_ATTEMPTS = 5
@@ -251,6 +251,8 @@ class FrameworkParams:
             p = replace(p, cloud="kinect", probe=False, check_hand=False)
         elif condition == "map_no_probe":
             p = replace(p, probe=False, check_hand=False)
+        elif condition == "framework_reactive":  # Algorithm 1 on the PR2's reactive execution (F19)
+            p = replace(p, reactive=ReactiveParams())
         elif condition == "framework_plus":  # beyond the thesis: F17, F18 and F19
             p = replace(p, round_side_grasps=True, max_attempts=FRAMEWORK_PLUS_ATTEMPTS, reactive=FRAMEWORK_PLUS_REACTIVE)
         elif condition != "framework":
