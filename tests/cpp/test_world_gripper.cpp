@@ -71,6 +71,9 @@ TEST(WorldGripper, TooWideBoxCollidesWithAFinger) {
   EXPECT_EQ(r.outcome, GraspOutcome::Collision) << r.reason;
   EXPECT_EQ(r.collision.object, box);
   EXPECT_NE(r.collision.box.find("finger"), std::string::npos);
+  // The fingertips' front (x_front + 0.047 = 0.012 m at the grasp pose) crosses the near
+  // face (x = -0.03) between 0.045 and 0.04 m back: the 5 mm sweep meets it 0.04 m back.
+  EXPECT_NEAR(r.collision_distance, 0.04, 1e-12);
 }
 
 TEST(WorldGripper, TooLowGraspCollidesWithTheTable) {

@@ -125,11 +125,11 @@ class FrameworkParams:
     reactive : ReactiveParams or None
         Execute every grasp with the PR2's contact-reactive approach of the framework the
         thesis built on (Hsiao et al. 2010, its ref. [27]; :func:`pretouch.world.reactive_grasp`):
-        a palm contact, or a fingertip's within ``goal_threshold`` of the grasp pose, closes
-        the hand where it stopped; a single fingertip's contact side-steps up to
-        ``num_tries`` times. None (the default): the planned approach, whose first contact
-        is a ``collision`` (docs/decisions.md F19; ``framework_plus``: stop-and-close,
-        ``num_tries`` 0).
+        a palm contact, both fingertips, a fingertip on the table, or any contact within
+        ``goal_threshold`` of the grasp pose closes the hand where it stopped; a single
+        fingertip's contact side-steps up to ``num_tries`` times. None (the default): the
+        planned approach, whose first contact is a ``collision`` (docs/decisions.md F19;
+        ``framework_reactive``: the PR2 code's values; ``framework_plus``: ``num_tries`` 0).
     max_attempts : int
         Grasps tried, >= 1: an execution whose approach met the object (``collision``) is
         followed by the next grasp in the fallback order, up to this many in all
