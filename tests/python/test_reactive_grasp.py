@@ -150,9 +150,11 @@ def test_a_palm_on_the_glass_press_handle_closes_on_the_beaker():
     assert r.outcome == "slip" and "22.5 deg" in r.reason, r.reason
     # The simulated robot executes the same when asked to react.
     robot = SimulatedRobot(scene)
-    assert robot.execute(g).outcome == "collision"
+    plain = robot.execute(g)
+    assert plain.outcome == "collision" and plain.steps == ()
     out = robot.execute(g, reactive=ReactiveParams(num_tries=0))
     assert out.outcome == "slip" and out.reason.startswith("palm contact"), out.reason
+    assert out.steps == ("palm contact",)
 
 
 class _Reactive(ScriptedRobot):
@@ -180,6 +182,9 @@ def test_the_loop_asks_for_the_reactive_execution_and_framework_plus_uses_it():
     robot = _Reactive(SCENE)
     trace = run_framework(robot, replace(FrameworkParams(), reactive=ReactiveParams(side_step=0.01)))
     assert trace.outcome == "success" and robot.executed == [ReactiveParams(side_step=0.01)]
+    # The trace records the steps (none here: the scripted outcome has none to give).
+    assert trace.events[-1]["kind"] == "execute" and trace.events[-1]["reactive_steps"] == []
+    assert "reactive_steps" not in run_framework(ScriptedRobot(SCENE), FrameworkParams()).events[-1]
     # A robot whose execute takes only the grasp still runs the thesis's conditions.
     assert run_framework(ScriptedRobot(SCENE), FrameworkParams()).termination != "error"
     with pytest.raises(ValueError, match="reactive"):

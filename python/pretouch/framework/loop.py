@@ -621,14 +621,22 @@ def _execute(robot, g, trace: Trace, clock: _Clock, termination: str, max_attemp
         nxt = next(more, None)
         if nxt is None:
             break
-        trace.event("attempt", attempt=attempt, grasp=_grasp(g), outcome=out.outcome, reason=out.reason)
+        trace.event("attempt", attempt=attempt, grasp=_grasp(g), outcome=out.outcome, reason=out.reason,
+                    **_reactive_steps(out, reactive))
         g, attempt = nxt, attempt + 1
     if clock.observe:
         clock.observe("execute", wrist=np.asarray(g.wrist, float), opening=float(g.opening), outcome=out.outcome,
                       held=tuple(out.held))
     extra = {"attempts": attempt} if max_attempts > 1 else {}
-    trace.event("execute", grasp=_grasp(g), outcome=out.outcome, reason=out.reason, held=list(out.held), **extra)
+    trace.event("execute", grasp=_grasp(g), outcome=out.outcome, reason=out.reason, held=list(out.held), **extra,
+                **_reactive_steps(out, reactive))
     trace.finish(termination, "", outcome=out.outcome)
+
+
+def _reactive_steps(out, reactive) -> dict:
+    """The trace's record of a reactive execution's steps (F19): {"reactive_steps": [...]},
+    or nothing for the planned approach (a robot's outcome may lack ``steps``)."""
+    return {} if reactive is None else {"reactive_steps": list(getattr(out, "steps", ()))}
 
 
 def _fallback_order(reachable, judge, params: FrameworkParams, hand_ok=lambda g: True):

@@ -134,6 +134,9 @@ class GraspOutcome:
     #: The parts the left and right pads touched ("" where none, or where the robot cannot
     #: tell: a real robot may report nothing here).
     held: tuple[str, str] = ("", "")
+    #: A reactive execution's steps in words, in order ("palm contact", "left_finger
+    #: contact: back 0.03 m, ...", ...; docs/decisions.md F19); empty for the planned approach.
+    steps: tuple[str, ...] = ()
 
     @property
     def success(self) -> bool:
@@ -253,4 +256,5 @@ class SimulatedRobot:
             return GraspOutcome(str(r.outcome), str(r.reason), (str(r.part_left), str(r.part_right)))
         rr = reactive_grasp(self.world, wrist, self.target, opening=opening, shoulder=self.reach["shoulder"],
                             params=reactive)
-        return GraspOutcome(rr.outcome, rr.reason, (str(rr.result.part_left), str(rr.result.part_right)))
+        return GraspOutcome(rr.outcome, rr.reason, (str(rr.result.part_left), str(rr.result.part_right)),
+                            tuple(rr.steps))
