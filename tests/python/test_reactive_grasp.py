@@ -123,6 +123,8 @@ def test_bad_wrist_and_approach_length_are_named():
     world = _box_world()
     with pytest.raises(ValueError, match="wrist"):
         reactive_grasp(world, np.full((4, 4), np.nan), 0)
+    with pytest.raises(ValueError, match="params"):
+        reactive_grasp(world, grasp_pose([-0.015, 0.0, 0.85], [1, 0, 0], [0, 1, 0]), 0, params={"num_tries": 0})
     with pytest.raises(ValueError, match="pregrasp_distance"):
         reactive_grasp(world, grasp_pose([-0.015, 0.0, 0.85], [1, 0, 0], [0, 1, 0]), 0, pregrasp_distance=-0.1)
 

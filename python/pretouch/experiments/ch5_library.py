@@ -13,7 +13,7 @@ Two scenes per library kind that fits the gripper (:func:`fitting_kinds`):
 
 Each scene runs the ``baseline`` (the original planner on the Kinect points), the
 ``framework`` (Algorithm 1) and the ``framework_plus`` (beyond the thesis:
-docs/decisions.md F17-F18) conditions on the same seeds, through the shared runner
+docs/decisions.md F17-F19) conditions on the same seeds, through the shared runner
 (:func:`pretouch.experiments.runner.run_trials`: Dask, resumable CSV, seeded);
 :func:`summarize` gives success by object, scene and condition with Wilson 95 % intervals.
 ``pretouch reproduce ch5-library --trials N``.

@@ -330,7 +330,7 @@ def fig5_6(path, record: Recorder, title: str = "") -> Path:
     return Path(path)
 
 
-def trial_figures(output, seed: int = 0, objects=("glass_press", "juice_bottle"), preset: str = "thesis",
+def trial_figures(output, seed: int = 0, objects=None, preset: str = "thesis",
                   condition: str = "framework") -> list[dict]:
     """Runs one Table 5.1 trial per object with a :class:`Recorder` and writes
     ``fig5_3_<object>.png`` and ``fig5_6_<object>.png`` in ``output``.
@@ -341,8 +341,8 @@ def trial_figures(output, seed: int = 0, objects=("glass_press", "juice_bottle")
         Folder (created).
     seed : int
         The trial's seed (scene, camera and probe noise), as in the Table 5.1 table.
-    objects : sequence of str
-        Library kinds.
+    objects : sequence of str, optional
+        Library kinds; Table 5.1's (:data:`pretouch.experiments.ch5.OBJECTS`) by default.
     preset, condition : str
         :meth:`pretouch.framework.FrameworkParams.preset`'s arguments.
 
@@ -353,10 +353,11 @@ def trial_figures(output, seed: int = 0, objects=("glass_press", "juice_bottle")
         written; Fig. 5.3 is left out, with ``note``, when the trial ended before a
         stability check).
     """
-    from ..experiments.ch5 import trial_scene
+    from ..experiments.ch5 import OBJECTS, trial_scene
     from ..runs import atomic_path
     from . import FrameworkParams, SimulatedRobot, run_framework
 
+    objects = tuple(OBJECTS.values()) if objects is None else objects
     out = Path(output)
     out.mkdir(parents=True, exist_ok=True)
     params = FrameworkParams.preset(preset, condition)

@@ -148,6 +148,8 @@ def reactive_grasp(world, wrist, target: int, gripper: Gripper | None = None, *,
         ``result.outcome`` "collision" when the controller gave up (out of tries, a side
         step or shifted goal out of reach): the hand backs away, the object stays.
     """
+    if params is not None and not isinstance(params, ReactiveParams):
+        raise ValueError(f"params must be None or a ReactiveParams, got {params!r}")
     params = (params or ReactiveParams()).validate()
     gripper = gripper or Gripper()
     w = np.asarray(wrist, float)
