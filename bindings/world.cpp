@@ -601,6 +601,14 @@ and part (n,).)doc")
       .def_readwrite("extent_tolerance", &SeashellParams::extent_tolerance, "[m]")
       .def_readwrite("max_range", &SeashellParams::max_range, "[m]")
       .def_readwrite("back_offset", &SeashellParams::back_offset, "[m]")
+      .def_property(
+          "mount", [](const SeashellParams& p) { return std::string(p.mount == SeashellMount::Tip ? "tip" : "pad"); },
+          [](SeashellParams& p, const std::string& m) {
+            if (m != "pad" && m != "tip") throw pretouch::InputError("mount must be 'pad' or 'tip', got '" + m + "'");
+            p.mount = m == "tip" ? SeashellMount::Tip : SeashellMount::Pad;
+          },
+          "'pad' (the pad face, along the closing direction) or 'tip' (the end face, along the approach)")
+      .def_readwrite("tip_inset", &SeashellParams::tip_inset, "[m]")
       .def("validate", &SeashellParams::validate);
   py::class_<BeamParams>(m, "BeamParams", "The IR beam sensor's four beams (sensors.hpp).")
       .def(py::init<>())
@@ -693,8 +701,17 @@ and part (n,).)doc")
       .def_property_readonly("part", [](const PadReading& r) { return r.pad.part; });
 
   auto seashell_params = [](double pipe_radius, int disk_rings, int rays_per_ring, int extent_rings,
-                            double extent_max_radius, double extent_tolerance, double max_range, double back_offset) {
+                            double extent_max_radius, double extent_tolerance, double max_range, double back_offset,
+                            const std::string& mount = "pad", double tip_inset = SeashellParams().tip_inset) {
     SeashellParams p;
+    if (mount == "pad") {
+      p.mount = SeashellMount::Pad;
+    } else if (mount == "tip") {
+      p.mount = SeashellMount::Tip;
+    } else {
+      throw pretouch::InputError("mount must be 'pad' or 'tip', got '" + mount + "'");
+    }
+    p.tip_inset = tip_inset;
     p.pipe_radius = pipe_radius;
     p.disk_rings = disk_rings;
     p.rays_per_ring = rays_per_ring;
@@ -711,23 +728,26 @@ and part (n,).)doc")
       "seashell_geometry",
       [=](const World& w, const Gripper& g, const py::handle& wrist, double opening, bool left, double pipe_radius,
           int disk_rings, int rays_per_ring, int extent_rings, double extent_max_radius, double extent_tolerance,
-          double max_range, double back_offset) {
+          double max_range, double back_offset, const std::string& mount, double tip_inset) {
         const SeashellParams p = seashell_params(pipe_radius, disk_rings, rays_per_ring, extent_rings,
-                                                 extent_max_radius, extent_tolerance, max_range, back_offset);
+                                                 extent_max_radius, extent_tolerance, max_range, back_offset,
+                                                 mount, tip_inset);
         return seashell_geometry(w, g, pose_arg(wrist, "wrist"), opening, left, p);
       },
       py::arg("world"), py::arg("gripper"), py::arg("wrist"), py::arg("opening"), py::arg("left"),
       py::arg("pipe_radius") = sp.pipe_radius, py::arg("disk_rings") = sp.disk_rings,
       py::arg("rays_per_ring") = sp.rays_per_ring, py::arg("extent_rings") = sp.extent_rings,
       py::arg("extent_max_radius") = sp.extent_max_radius, py::arg("extent_tolerance") = sp.extent_tolerance,
-      py::arg("max_range") = sp.max_range, py::arg("back_offset") = sp.back_offset);
+      py::arg("max_range") = sp.max_range, py::arg("back_offset") = sp.back_offset, py::arg("mount") = "pad",
+      py::arg("tip_inset") = sp.tip_inset);
   m.def(
       "seashell_geometry_track",
       [=](const World& w, const Gripper& g, const py::handle& wrists, double opening, bool left, double pipe_radius,
           int disk_rings, int rays_per_ring, int extent_rings, double extent_max_radius, double extent_tolerance,
-          double max_range, double back_offset) {
+          double max_range, double back_offset, const std::string& mount, double tip_inset) {
         const SeashellParams p = seashell_params(pipe_radius, disk_rings, rays_per_ring, extent_rings,
-                                                 extent_max_radius, extent_tolerance, max_range, back_offset);
+                                                 extent_max_radius, extent_tolerance, max_range, back_offset,
+                                                 mount, tip_inset);
         DoubleArray a = as_double_array(wrists, "wrists");
         if (a.ndim() != 3 || a.shape(1) != 4 || a.shape(2) != 4)
           throw pretouch::InputError("wrists must have shape (N, 4, 4), got shape " + shape_of(a));
@@ -746,7 +766,8 @@ and part (n,).)doc")
       py::arg("pipe_radius") = sp.pipe_radius, py::arg("disk_rings") = sp.disk_rings,
       py::arg("rays_per_ring") = sp.rays_per_ring, py::arg("extent_rings") = sp.extent_rings,
       py::arg("extent_max_radius") = sp.extent_max_radius, py::arg("extent_tolerance") = sp.extent_tolerance,
-      py::arg("max_range") = sp.max_range, py::arg("back_offset") = sp.back_offset,
+      py::arg("max_range") = sp.max_range, py::arg("back_offset") = sp.back_offset, py::arg("mount") = "pad",
+      py::arg("tip_inset") = sp.tip_inset,
       "seashell_geometry at each of the (N, 4, 4) wrist poses (one opening [m]), as a SeashellGeometryTrack.");
   m.def(
       "seashell_geometry_at",

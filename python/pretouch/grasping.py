@@ -233,6 +233,55 @@ def straddle_probe(wrist, contact: FingerContact, other: FingerContact, params: 
     return out, opening, backoff
 
 
+def tip_probe(contact: FingerContact, params: StabilityParams | None = None, rolled: bool = False,
+              tip_inset: float = 4e-3) -> tuple[np.ndarray, float, float]:
+    """The probe of ``contact`` with the tip-mounted pipe (thesis 5.4.3's "tip-mounted
+    pretouch sensor"; docs/decisions.md F20): the hand points its approach (wrist x) along
+    the contact's probing direction, level, the left finger's pipe (on its end face,
+    ``tip_inset`` outward of the pad face: ``mount="tip"`` of
+    :func:`pretouch.world.seashell_geometry`) on the line through the contact centroid,
+    ``params.probe_backoff`` before it, the hand open to its widest. The probe moves the hand
+    along its own x, fingertips first, as the authors' probe does (each reading 0.2 mm
+    along the wrist's x).
+
+    Parameters
+    ----------
+    contact : FingerContact
+        The contact area to probe (its ``centroid`` and horizontal ``direction``).
+    params : StabilityParams, optional
+        ``probe_backoff`` [m].
+    rolled : bool
+        The hand rolled half a turn about its approach (wrist z down, the authors' pose):
+        the same pipe line, the palm and the other finger on the other side.
+    tip_inset : float
+        [m], as ``SeashellParams.tip_inset``.
+
+    Returns
+    -------
+    (wrist (4, 4), opening [m], backoff [m])
+    """
+    from .world.gripper import _GRIPPER as gripper
+
+    params = params or StabilityParams()
+    if not (np.isfinite(tip_inset) and 0 < tip_inset < gripper.finger_thickness):
+        raise ValueError(f"tip_inset must be in (0, finger_thickness) m, got {tip_inset!r}")
+    d = np.asarray(contact.direction, float).copy()
+    d[2] = 0.0
+    if not np.linalg.norm(d) > 1e-9:
+        raise ValueError("contact.direction must have a horizontal component")
+    x = d / np.linalg.norm(d)
+    z = np.array([0.0, 0.0, -1.0 if rolled else 1.0])
+    y = np.cross(z, x)
+    r = np.column_stack([x, y, z])
+    opening = float(gripper.max_opening)
+    backoff = float(params.probe_backoff)
+    pipe_local = np.array([gripper.finger_x_max, 0.5 * opening + tip_inset, 0.0])
+    out = np.eye(4)
+    out[:3, :3] = r
+    out[:3, 3] = np.asarray(contact.centroid, float) - backoff * x - r @ pipe_local
+    return out, opening, backoff
+
+
 def features_array(plan: PlanResult) -> np.ndarray:
     """(len(plan.grasps), 9) array of the features, columns :data:`FEATURE_NAMES`."""
     return np.array([g.features.as_list() for g in plan.grasps], dtype=float).reshape(-1, len(FEATURE_NAMES))
@@ -242,4 +291,4 @@ __all__ = ["BoxParams", "PlannerParams", "StabilityParams", "ObjectBox", "XYMome
            "GraspCandidate", "GraspFeatures", "ContactStability", "StabilityResult", "FingerContact",
            "FEATURE_NAMES", "DEPLOYED_STABILITY", "box_params", "planner_params", "stability_params",
            "weighted_xy_moments", "find_object_box", "plan_grasps", "grasp_stability", "reach_check",
-           "probe_reachable", "straddle_probe", "features_array"]
+           "probe_reachable", "straddle_probe", "tip_probe", "features_array"]

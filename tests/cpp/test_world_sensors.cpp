@@ -42,6 +42,31 @@ TEST(WorldSensors, SeashellDistanceToAFaceIsTheGap) {
   EXPECT_NEAR(g.direction.y(), -1.0, 1e-12);
 }
 
+TEST(WorldSensors, SeashellTipMountLooksAlongTheApproachFromTheEndFace) {
+  World w = table_world();
+  // The same 6 cm box; the hand beside it approaching along +x, its fingertips' end face
+  // (wrist x = 0.185) 7 mm before the box's face at x = -0.03. The left finger's pipe sits
+  // on that face 4 mm outward of the pad (y = 0.034 + 0.004 = 0.038 off the wrist axis).
+  add_box(w, 0.06, 0.2, 0.2, 0.0, 0.0);
+  SeashellParams p;
+  p.mount = SeashellMount::Tip;
+  const Eigen::Isometry3d wrist(Eigen::Translation3d(-0.03 - 0.007 - 0.185, 0.0, 0.8));
+  const SeashellGeometry g = seashell_geometry(w, Gripper(), wrist, 0.068, true, p);
+  EXPECT_NEAR(g.distance_mean, 0.007, 1e-6);
+  EXPECT_NEAR(g.origin.x(), -0.037, 1e-12);
+  EXPECT_NEAR(g.origin.y(), 0.038, 1e-12);
+  EXPECT_NEAR(g.direction.x(), 1.0, 1e-12);
+  const SeashellGeometry r = seashell_geometry(w, Gripper(), wrist, 0.068, false, p);
+  EXPECT_NEAR(r.origin.y(), -0.038, 1e-12);
+  // The pad mount of the same pose looks across the gap between the pads: nothing there.
+  EXPECT_FALSE(seashell_geometry(w, Gripper(), wrist, 0.068, true).hit());
+  // The opening's disk must lie on the finger's end face (33 mm thick).
+  p.tip_inset = 0.002;
+  EXPECT_THROW(seashell_geometry(w, Gripper(), wrist, 0.068, true, p), std::invalid_argument);
+  p.tip_inset = 0.032;
+  EXPECT_THROW(seashell_geometry(w, Gripper(), wrist, 0.068, true, p), std::invalid_argument);
+}
+
 TEST(WorldSensors, SeashellTiltedPlaneMeanAndMin) {
   World w = table_world();
   // The table seen from 5 mm above through a tilted pipe axis: 30 deg off the normal. Each

@@ -111,7 +111,10 @@ def test_a_probe_that_never_detects_ends_at_the_budget():
 
 
 def test_thesis_probes_both_unstable_fingers_deployed_one():
-    params = FrameworkParams(stability=grasping.stability_params(threshold=0.99), probe_budget=2)
+    # The pad pipe's straddle probes (F9), both reachable in this scene; the tip probe of
+    # the far contact points the hand away from the robot (test_tip_probe.py).
+    params = FrameworkParams(stability=grasping.stability_params(threshold=0.99), probe_budget=2,
+                             probe_pose="straddle")
     robot = ScriptedRobot(SCENE)
     run_framework(robot, params)
     assert sorted(left for left, _ in robot.probes) == [False, True]  # one round, both fingers
@@ -282,7 +285,7 @@ def test_straddle_probe_keeps_the_grasp_and_puts_the_pad_before_the_contact():
 
 def test_loop_probes_from_the_straddle_pose_and_falls_back_to_the_levelled_one():
     trace = run_framework(ScriptedRobot(SCENE), FrameworkParams(stability=grasping.stability_params(threshold=0.99),
-                                                                probe_budget=3))
+                                                                probe_budget=3, probe_pose="straddle"))
     kinds = {e["pose"] for e in trace.events if e["kind"] == "probe"}
     assert kinds and kinds <= {"straddle", "levelled", "rolled"}
     t2 = run_framework(ScriptedRobot(SCENE), FrameworkParams(stability=grasping.stability_params(threshold=0.99),

@@ -54,8 +54,9 @@ def _the_recorded_press(monkeypatch):
 
 
 def _trace(kind: str, preset: str, condition: str, seed: int) -> dict:
-    robot = SimulatedRobot(trial_scene(kind, seed), seed=seed)
+    robot = SimulatedRobot(trial_scene(kind, seed), seed=seed, seashell_mount="pad")
     params = FrameworkParams.preset(preset, condition)
+    params.probe_pose = "straddle"  # F20's tip-mounted probes came after the recording
     # F15 (half a cell of planner margin on the map) and F16 (the pregrasp pose's reach)
     # came after the recording and change plans by design; off, the loop is the recorded
     # one, so the speed-ups stay checked against the code before them.

@@ -25,7 +25,8 @@ OPENING, LENGTH = 0.09, 0.03
 
 
 def _probe(seed, sensing_range=SENSING_RANGE):
-    robot = SimulatedRobot(SCENE, seed=seed, sensing_range=sensing_range)
+    # The pad-mounted pipe (the geometry above); the gate is the same for the tip's (F20).
+    robot = SimulatedRobot(SCENE, seed=seed, sensing_range=sensing_range, seashell_mount="pad")
     return robot.probe(WRIST, DIRECTION, True, OPENING, max_distance=LENGTH)
 
 

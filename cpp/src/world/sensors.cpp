@@ -39,6 +39,7 @@ void SeashellParams::validate() const {
   require_positive("extent_tolerance", extent_tolerance);
   require_positive("max_range", max_range);
   require_non_negative("back_offset", back_offset);
+  require_positive("tip_inset", tip_inset);
 }
 
 SeashellGeometry seashell_geometry(const World& world, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
@@ -120,6 +121,15 @@ SeashellGeometry seashell_geometry(const World& world, const Eigen::Vector3d& or
 SeashellGeometry seashell_geometry(const World& world, const Gripper& gripper, const Eigen::Isometry3d& wrist,
                                    double opening, bool left, const SeashellParams& params) {
   require_opening(gripper, opening);
+  if (params.mount == SeashellMount::Tip) {
+    const GripperParams& gp = gripper.params();
+    // The opening's disk must lie on the finger's end face.
+    if (!(params.tip_inset >= params.pipe_radius && params.tip_inset <= gp.finger_thickness - params.pipe_radius))
+      fail_argument("tip_inset", "in [pipe_radius, finger_thickness - pipe_radius]", params.tip_inset);
+    const double side = left ? 1.0 : -1.0;
+    const Eigen::Vector3d local(gp.finger_x_max, side * (0.5 * opening + params.tip_inset), 0.0);
+    return seashell_geometry(world, wrist * local, wrist.linear() * Eigen::Vector3d::UnitX(), params);
+  }
   const Eigen::Isometry3d tip = gripper.fingertip(wrist, opening, left);
   const Eigen::Vector3d closing = wrist.linear() * Eigen::Vector3d::UnitY();
   return seashell_geometry(world, tip.translation(), left ? Eigen::Vector3d(-closing) : closing, params);

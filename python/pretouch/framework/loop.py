@@ -81,11 +81,14 @@ class FrameworkParams:
     probe_budget : int
         Probes allowed before the loop gives up (>= 0). 10 by default, so that the thesis's
         "within 5 probes" can be counted rather than imposed.
-    probe_pose : {"straddle", "levelled"}
-        How the probe's start is taken (docs/decisions.md F9): from the planned grasp, the
-        hand opened wide around the object and shifted along the probing finger's closing
-        direction (thesis 5.4.3; the levelled pose where that cannot start), or the
-        deployed code's levelled pad pose (upright, else rolled) only.
+    probe_pose : {"tip", "straddle", "levelled"}
+        How the probe's start is taken. "tip" (docs/decisions.md F20, the thesis's
+        tip-mounted pipe; the robot's ``seashell_mount`` must be "tip"): the hand's approach
+        along the contact's probing direction, the left fingertip's pipe aimed at the
+        contact centroid, upright, else rolled. With a pad-mounted pipe (F9): "straddle",
+        the planned grasp's hand opened wide around the object and shifted along the
+        probing finger's closing direction (the levelled pose where that cannot start), or
+        "levelled", the pad levelled along the closing direction (upright, else rolled) only.
     probe_overshoot : float
         A probe travels at most this far past the contact centroid [m] (its start is the
         backoff before it): the contact area is the target, a surface not found by then is
@@ -168,7 +171,7 @@ class FrameworkParams:
     planner: grasping.PlannerParams = field(default_factory=grasping.PlannerParams)
     stability: grasping.StabilityParams = field(default_factory=grasping.StabilityParams)
     probe_budget: int = 10
-    probe_pose: str = "straddle"
+    probe_pose: str = "tip"
     probe_overshoot: float = 0.02
     probe_all_unstable: bool = True
     cloud: str = "map"
@@ -194,8 +197,8 @@ class FrameworkParams:
         if isinstance(self.probe_budget, bool) or not isinstance(self.probe_budget, (int, np.integer)) \
                 or self.probe_budget < 0:
             raise ValueError(f"probe_budget must be an integer >= 0, got {self.probe_budget!r}")
-        if self.probe_pose not in ("straddle", "levelled"):
-            raise ValueError(f"probe_pose must be 'straddle' or 'levelled', got {self.probe_pose!r}")
+        if self.probe_pose not in ("tip", "straddle", "levelled"):
+            raise ValueError(f"probe_pose must be 'tip', 'straddle' or 'levelled', got {self.probe_pose!r}")
         if not (isinstance(self.probe_overshoot, (int, float)) and np.isfinite(self.probe_overshoot)
                 and 0 <= self.probe_overshoot <= 0.5):
             raise ValueError(f"probe_overshoot must be in [0, 0.5] m, got {self.probe_overshoot!r}")
@@ -363,9 +366,14 @@ def run_framework(robot, params: FrameworkParams | None = None, segmentation_see
     Raises
     ------
     ValueError
-        Bad ``params`` (before anything runs).
+        Bad ``params`` (before anything runs), or a ``probe_pose`` that does not fit the
+        robot's ``seashell_mount`` (where it says: "tip" with "tip", the pad poses with "pad").
     """
     params = (params or FrameworkParams()).validate()
+    mount = getattr(robot, "seashell_mount", None)
+    if params.probe and mount is not None and (params.probe_pose == "tip") != (mount == "tip"):
+        raise ValueError(f"probe_pose {params.probe_pose!r} does not fit the robot's seashell_mount {mount!r} "
+                         "('tip' probes need the tip-mounted pipe, the others the pad's)")
     trace = Trace()
     clock = _Clock(trace)
     clock.observe = Observer(observer)  # travels with the clock to every stage
@@ -535,8 +543,10 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                 wrist, direction, opening, backoff, kind = pose
                 if probes >= params.probe_budget:
                     return _stuck(robot, reachable, judge, params, trace, clock, "probe_budget", hand_ok)
+                # The tip-mounted pipe is on the left finger whichever contact it probes (F20).
+                sensing_left = True if kind.startswith("tip") else bool(c.left)
                 with clock("probe"):
-                    result = robot.probe(wrist, direction, bool(c.left), opening,
+                    result = robot.probe(wrist, direction, sensing_left, opening,
                                          max_distance=backoff + params.probe_overshoot)
                 observe("probe", round=trace.rounds, wrist=wrist, direction=np.asarray(direction, float),
                         left=bool(c.left), contact=centroid, stop_reason=result.stop_reason,
@@ -585,11 +595,20 @@ def flipped_probe_wrist(wrist, pad_centre) -> np.ndarray:
 def _probe_pose(grasp_wrist, c, other, stab_params, reach: dict, mode: str):
     """The probe of contact ``c``: (wrist, direction, opening [m], backoff [m], kind) or None.
 
+    ``mode`` "tip" (F20, the thesis's tip-mounted pipe): the hand's approach along the
+    contact's probing direction, level, the left finger's pipe on the line through the
+    centroid (:func:`pretouch.grasping.tip_probe`), upright, else rolled half a turn.
     ``mode`` "straddle" (the thesis text, docs/decisions.md F9): the planned grasp's hand,
     opened wide around the object and shifted along the closing direction
     (:func:`pretouch.grasping.straddle_probe`); where the object is too wide or that wrist
     is out of reach, the levelled probe. "levelled" (the deployed code's pose): the pad
     levelled along the closing direction, upright, else rolled half a turn (F4)."""
+    if mode == "tip":
+        for rolled, kind in ((False, "tip"), (True, "tip_rolled")):
+            wrist, opening, backoff = grasping.tip_probe(c, stab_params, rolled=rolled)
+            if grasping.reach_check(wrist, **reach) == "":
+                return wrist, wrist[:3, 0].copy(), opening, backoff, kind
+        return None
     if mode == "straddle":
         s = grasping.straddle_probe(grasp_wrist, c, other, stab_params)
         if s is not None and grasping.reach_check(s[0], **reach) == "":

@@ -197,15 +197,24 @@ class SimulatedRobot:
         surface, and the readings before are the free-space readings they stand for (not
         detected, at their poses: the map gets the same misses, docs/decisions.md S1).
         None: every reading simulated, as before the gate.
+    seashell_mount : {"tip", "pad"}
+        Where the probing finger's pipe opens (:func:`pretouch.world.seashell_geometry`'s
+        ``mount``; docs/decisions.md F20): on the finger's end face, looking along the
+        approach (the thesis's tip-mounted sensor, for ``FrameworkParams.probe_pose="tip"``,
+        the default), or on the pad face, looking along the closing direction (for the
+        "straddle" and "levelled" probe poses).
     """
 
     def __init__(self, scene, target: int = 0, seed: int = 0, camera: KinectCamera | None = None,
                  sensor: str = "thesis", probe_length: float = 0.1, sensor_model=None,
-                 sensing_range: float | None = SENSING_RANGE) -> None:
+                 sensing_range: float | None = SENSING_RANGE, seashell_mount: str = "tip") -> None:
         if not 0 <= int(target) < len(scene.objects):
             raise ValueError(f"target must index scene.objects (0..{len(scene.objects) - 1}), got {target!r}")
         if sensor not in ("thesis", "deployed"):
             raise ValueError(f"sensor must be 'thesis' or 'deployed', got {sensor!r}")
+        if seashell_mount not in ("pad", "tip"):
+            raise ValueError(f"seashell_mount must be 'pad' or 'tip', got {seashell_mount!r}")
+        self.seashell_mount = seashell_mount
         self.scene = scene
         self.target = int(target)
         self.seed = _checks.seed("seed", seed)
@@ -236,7 +245,7 @@ class SimulatedRobot:
                                   np.empty(0))
             return ProbeResult(empty, f"blocked: {start['reason']}", 0.0)
         kwargs = {} if self.sensor_model is None else {"model": self.sensor_model}
-        shell = SeashellSensor.preset(self.sensor, left=bool(left), **kwargs)
+        shell = SeashellSensor.preset(self.sensor, left=bool(left), geometry={"mount": self.seashell_mount}, **kwargs)
         motion = approach(self.world, wrist, np.asarray(direction, float), max_distance=length,
                           opening=opening, sensors=[shell], stop_on=("seashell",),
                           seed=derive_seed(self.seed, 1, k), sensing_range=self.sensing_range)
@@ -245,7 +254,8 @@ class SimulatedRobot:
         # the gate, the skipped readings come back as free-space ones for the map's misses.
         readings = probe_readings(motion, self.world, opening=opening, left=bool(left),
                                   distance_model=tabulated_cavity_distance(),
-                                  reading_period=None if self.sensing_range is None else 1.0 / shell.rate)
+                                  reading_period=None if self.sensing_range is None else 1.0 / shell.rate,
+                                  geometry=shell.geometry)
         return ProbeResult(readings, motion.stop_reason, motion.travel)
 
     def execute(self, grasp, reactive: ReactiveParams | None = None) -> GraspOutcome:

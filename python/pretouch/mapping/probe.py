@@ -79,7 +79,8 @@ def cavity_distance(model: PipeAudioModel | None = None, obstacle_radius: float 
 
 
 def probe_readings(motion, world, opening: float | None = None, left: bool = True, gripper=None,
-                   distance_model: Callable | None = None, reading_period: float | None = None) -> ProbeReadings:
+                   distance_model: Callable | None = None, reading_period: float | None = None,
+                   geometry: dict | None = None) -> ProbeReadings:
     """Pipe poses, detections and distances of a motion's seashell readings.
 
     Parameters
@@ -101,11 +102,15 @@ def probe_readings(motion, world, opening: float | None = None, left: bool = Tru
         reading and up to the motion's stop, come first, as the free-space readings they
         stand for (docs/decisions.md S1): not detected, distance inf, frequency NaN (not
         simulated), at their poses on the path. None: the log's readings only.
+    geometry : dict, optional
+        The sensor's :func:`pretouch.world.seashell_geometry` keywords (its ``geometry``):
+        ``mount="tip"`` puts the pipe poses on the finger's end face.
 
     Returns
     -------
     ProbeReadings
     """
+    geometry = dict(geometry or {})
     if "seashell" not in motion.logs:
         raise ValueError("motion must have a 'seashell' log (approach with a SeashellSensor)")
     log = motion.logs["seashell"]
@@ -137,12 +142,13 @@ def probe_readings(motion, world, opening: float | None = None, left: bool = Tru
     poses[:, :3, 3] = position
     if opening is not None:
         # One opening: every pose in one core call (the same geometry, pose by pose).
-        track = _w.seashell_geometry_track(world, gripper or _w.Gripper(), poses, float(opening), bool(left))
+        track = _w.seashell_geometry_track(world, gripper or _w.Gripper(), poses, float(opening), bool(left),
+                                           **geometry)
         origins, axes = np.asarray(track.origin), np.asarray(track.direction)
     else:
         origins, axes = np.empty((len(t_log), 3)), np.empty((len(t_log), 3))
         for k in range(len(t_log)):
-            g = seashell_geometry(world, poses[k], float(ops[k]), left=left, gripper=gripper)
+            g = seashell_geometry(world, poses[k], float(ops[k]), left=left, gripper=gripper, **geometry)
             origins[k], axes[k] = g.origin, g.direction
     return ProbeReadings(origins, axes, detected, dist, t_log, freq)
 

@@ -101,7 +101,10 @@ def seashell_geometry(world, wrist, opening: float, left: bool = True, gripper=N
         Fields of ``SeashellParams`` (its C++ defaults otherwise): ``pipe_radius`` [m]
         (2.5e-3), ``disk_rings`` (2), ``rays_per_ring`` (8), ``extent_rings`` (5),
         ``extent_max_radius`` [m] (0.025), ``extent_tolerance`` [m] (3e-3), ``max_range``
-        [m] (0.05), ``back_offset`` [m] (0.01).
+        [m] (0.05), ``back_offset`` [m] (0.01), ``mount`` ("pad": on the pad face,
+        looking along the closing direction; "tip": on the finger's end face
+        ``tip_inset`` [m] (4e-3) outward of the pad face, looking along the wrist's x;
+        docs/decisions.md F20).
 
     Returns
     -------
@@ -328,7 +331,8 @@ class SeashellSensor:
     threshold : float
         Detected when the frequency is below this [Hz] (thesis 9,500).
     left : bool
-        On the left fingertip (looking along -y of the wrist), else the right.
+        On the left fingertip, else the right (looking along -y, +y of the wrist on the
+        pad, along its x on the tip: ``geometry["mount"]``).
     geometry_per_reading : int
         Ray casts of the opening per reading block (8: every 0.025 mm at the deployed
         probing speed); the distance is interpolated linearly between them.

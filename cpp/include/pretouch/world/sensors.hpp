@@ -23,8 +23,25 @@ namespace pretouch::world {
 // ---------------------------------------------------------------------------------------
 // Seashell pipe opening
 
-/// How the pipe opening is sampled by rays.
+/// Where the opening sits on a fingertip (the overload of seashell_geometry taking a
+/// gripper; docs/decisions.md F20).
+enum class SeashellMount {
+  /// On the pad's inner face at the fingertip frame, looking along the closing direction:
+  /// the pipe that sees what the closing hand approaches (thesis 4.1's pre-grasp stop).
+  Pad,
+  /// On the finger's end face (wrist x = finger_x_max), tip_inset outward of the pad face,
+  /// looking along the approach (wrist +x): the thesis's "tip-mounted" sensor of 4.2, 5.4.3
+  /// and 6.2 (the authors' probe frame at wrist (0.18, 0.049, 0), moved along wrist x).
+  Tip,
+};
+
+/// How the pipe opening is sampled by rays, and where it sits on the fingertip.
 struct SeashellParams {
+  SeashellMount mount = SeashellMount::Pad;
+  /// Tip mount: the opening's centre this far outward of the pad's inner face [m], on the
+  /// end face. 4 mm: the authors' frame, 0.049 m off the wrist axis, with the pads at the
+  /// open hand's +-0.045 m; it must lie in [pipe_radius, finger_thickness - pipe_radius].
+  double tip_inset = 4e-3;
   /// Opening radius a [m]: the thesis's brass pipe (docs/reference.md section 2), 2.5 mm.
   double pipe_radius = 2.5e-3;
   /// Rings of rays over the opening's disk at r = a k / disk_rings, k = 1..disk_rings,
@@ -76,8 +93,10 @@ struct SeashellGeometry {
 SeashellGeometry seashell_geometry(const World& world, const Eigen::Vector3d& origin,
                                    const Eigen::Vector3d& direction,
                                    const SeashellParams& params = SeashellParams());
-/// The opening on a fingertip: at the fingertip frame's origin (on the pad's inner face),
-/// looking along the closing direction (-y of the wrist for the left finger, +y for the right).
+/// The opening on a fingertip. Pad mount: at the fingertip frame's origin (on the pad's
+/// inner face), looking along the closing direction (-y of the wrist for the left finger,
+/// +y for the right). Tip mount: at (finger_x_max, +-(opening / 2 + tip_inset), 0) of the
+/// wrist (+ for the left finger), looking along the wrist's x.
 SeashellGeometry seashell_geometry(const World& world, const Gripper& gripper, const Eigen::Isometry3d& wrist,
                                    double opening, bool left, const SeashellParams& params = SeashellParams());
 
