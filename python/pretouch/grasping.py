@@ -265,14 +265,16 @@ def tip_probe(contact: FingerContact, params: StabilityParams | None = None, rol
     params = params or StabilityParams()
     if not (np.isfinite(tip_inset) and 0 < tip_inset < gripper.finger_thickness):
         raise ValueError(f"tip_inset must be in (0, finger_thickness) m, got {tip_inset!r}")
-    d = np.asarray(contact.direction, float).copy()
-    d[2] = 0.0
-    if not np.linalg.norm(d) > 1e-9:
+    # The loop asks this for every unstable contact of every candidate: no np.cross (the
+    # same numbers: z x x with z = (0, 0, s) is (-s x_y, s x_x, 0) exactly).
+    dx, dy, _ = contact.direction
+    d = np.array([dx, dy, 0.0])
+    n = np.linalg.norm(d)
+    if not n > 1e-9:
         raise ValueError("contact.direction must have a horizontal component")
-    x = d / np.linalg.norm(d)
-    z = np.array([0.0, 0.0, -1.0 if rolled else 1.0])
-    y = np.cross(z, x)
-    r = np.column_stack([x, y, z])
+    x = d / n  # wrist x, level
+    s = -1.0 if rolled else 1.0  # wrist z: up, or down (rolled)
+    r = np.array([[x[0], -s * x[1], 0.0], [x[1], s * x[0], 0.0], [0.0, 0.0, s]])
     opening = float(gripper.max_opening)
     backoff = float(params.probe_backoff)
     pipe_local = np.array([gripper.finger_x_max, 0.5 * opening + tip_inset, 0.0])
