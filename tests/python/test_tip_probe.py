@@ -53,6 +53,19 @@ def test_tip_probe_aims_the_left_pipe_at_the_contact_from_the_backoff():
         grasping.tip_probe(s.left, tip_inset=0.05)
 
 
+def test_a_vertical_contact_direction_has_no_tip_probe():
+    """A grasp closing vertically gives a vertical probing direction: tip_probe names it,
+    and the loop's pose chooser passes over that contact instead of ending the trial."""
+    import types
+
+    from pretouch.framework.loop import _probe_pose
+
+    c = types.SimpleNamespace(direction=(0.0, 0.0, -1.0), centroid=(0.1, 0.0, 0.85), left=True)
+    with pytest.raises(ValueError, match="contact.direction"):
+        grasping.tip_probe(c)
+    assert _probe_pose(np.eye(4), c, c, grasping.StabilityParams(), {}, "tip") is None
+
+
 def test_a_tip_probe_reads_the_face_before_the_fingertip_touches_it():
     """Fingertips first toward a card box's face: the tip pipe detects it a few
     millimetres out (the thesis threshold, 9,500 Hz: 2.3-2.7 mm, docs/world.md) and the hand

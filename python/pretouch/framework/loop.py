@@ -604,6 +604,9 @@ def _probe_pose(grasp_wrist, c, other, stab_params, reach: dict, mode: str):
     is out of reach, the levelled probe. "levelled" (the deployed code's pose): the pad
     levelled along the closing direction, upright, else rolled half a turn (F4)."""
     if mode == "tip":
+        d = np.asarray(c.direction, float)
+        if np.hypot(d[0], d[1]) < 1e-9:  # a vertical closing direction: no level probe of it
+            return None
         for rolled, kind in ((False, "tip"), (True, "tip_rolled")):
             wrist, opening, backoff = grasping.tip_probe(c, stab_params, rolled=rolled)
             if grasping.reach_check(wrist, **reach) == "":
