@@ -254,7 +254,8 @@ def tip_probe(contact: FingerContact, params: StabilityParams | None = None, rol
         The hand rolled half a turn about its approach (wrist z down, the authors' pose):
         the same pipe line, the palm and the other finger on the other side.
     tip_inset : float
-        [m], as ``SeashellParams.tip_inset``.
+        [m], as ``SeashellParams.tip_inset``: where the robot's pipe is (4 mm, the
+        default of both and :class:`pretouch.framework.SimulatedRobot`'s).
 
     Returns
     -------
