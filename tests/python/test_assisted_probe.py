@@ -147,3 +147,30 @@ def test_a_deep_box_probe_starts_inward_and_its_points_lie_on_the_box_face():
     for p in inward:
         u = rot @ (p.point[:2] - [e.x, e.y])
         assert np.max(np.abs(u)) == pytest.approx(0.035, abs=1.5e-3)
+
+
+def test_the_tip_mounted_pipe_probes_along_the_normal_fingertips_first(cylinder):
+    """``mount="tip"`` (docs/decisions.md A12): the approach is the ellipse's inward normal,
+    untilted, the left finger's end-face pipe on it; its points lie on the true surface as
+    the pad pipe's do; a sensor of the other mount is refused by name."""
+    from pretouch.world import SeashellSensor, seashell_geometry
+
+    scene, world, cluster, _ = cylinder
+    params = ProbeParams(mount="tip")
+    seq = plan_and_probe(world, cluster, scene.camera_eye, scene.table_height, seed=5, params=params)
+    moved = [p for p in seq.probes if p.outcome == "seashell"]
+    assert len(moved) >= 3
+    for p in moved:
+        assert p.tilt == 0.0
+        np.testing.assert_allclose(p.axis[:2], -seq.ellipse.normal(p.theta), atol=1e-12)
+        np.testing.assert_allclose(p.start_wrist[:3, 0], p.axis, atol=1e-12)  # fingertips first
+        g = seashell_geometry(world, p.start_wrist, params.opening, left=True, mount="tip")
+        np.testing.assert_allclose(np.asarray(g.direction), p.axis, atol=1e-12)
+        assert abs(g.origin[2] - p.height) < 1e-12
+    r = np.linalg.norm(seq.points[:, :2] - CENTRE, axis=1)
+    assert np.all(np.abs(r - R) < 2.5e-3), r
+    with pytest.raises(InputError, match="mount"):
+        plan_and_probe(world, cluster, scene.camera_eye, scene.table_height, params=params,
+                       sensor=SeashellSensor())
+    with pytest.raises(ValueError, match="mount"):
+        ProbeParams(mount="side").validate()

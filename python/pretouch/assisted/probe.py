@@ -10,13 +10,15 @@ the lowest height at which the palm clears the table, moves back to the start he
 steps along the ellipse toward the camera, until a new point lies within ``meet_distance``
 of the camera's cloud (or the half periphery is covered).
 
-Each probe's axis is the fitted ellipse's normal at that probe, so the probe follows a
-curved surface. The PR2's sensor sits at the fingertip, 23.5 mm in front of the palm, and
-the object must pass between the fingers; for a round object wider than that the palm
-would meet the body, so the probe's axis tilts off the normal, toward the palm's side, by
-the least angle at which the palm clears the fitted ellipse (docs/decisions.md A3). What
-the fit misses, the true-geometry collision check of the approach catches: such a probe
-stops with outcome "collision".
+Each probe's axis is the fitted ellipse's inward normal at that probe, so the probe
+follows a curved surface. With the pad-mounted pipe (``ProbeParams.mount`` "pad", the
+default here) the sensor sits on the pad, 23.5 mm in front of the palm, and the object must pass between the fingers; for a
+round object wider than that the palm would meet the body, so the probe's axis tilts off
+the normal, toward the palm's side, by the least angle at which the palm clears the fitted
+ellipse (docs/decisions.md A3). With the tip-mounted pipe of chapter 5's probes ("tip";
+F20, A12) the hand moves fingertips first along the normal, the left finger's pipe on it,
+untilted. What the fit misses, the true-geometry collision check of the approach catches:
+such a probe stops with outcome "collision".
 """
 
 from __future__ import annotations
@@ -36,6 +38,8 @@ from ..world.gripper import FINGERTIP_X, PALM_FRONT, Gripper, grasp_pose
 from .ellipse import Ellipse, complete_depth, fit_ellipse
 
 _GRIPPER_PARAMS = S._w.GripperParams()
+#: The tip-mounted pipe's opening, outward of the left pad's face [m] (SeashellParams.tip_inset).
+TIP_INSET = S._w.SeashellParams().tip_inset
 #: How far the palm's front face is behind the fingertip (sensor) along the approach [m].
 PALM_SETBACK = FINGERTIP_X - PALM_FRONT
 #: Palm half height [m]: the fingertip may go no lower than this plus ``table_clearance``.
@@ -80,7 +84,13 @@ class ProbeParams:
     backoff_step, max_backoffs : float, int
         A start pose in collision moves along the axis by ``backoff_step`` [m] (0.01), at
         most ``max_backoffs`` (2) times, before the probe is recorded "blocked": outward
-        when the palm or the sensor's pad collides, inward when the far (right) pad does.
+        when the palm or the sensor's pad collides, inward when the far (right) pad does
+        (the pad mount; the tip mount's hand is all behind its fingertips: outward).
+    mount : {"pad", "tip"}
+        Where the seashell pipe is (:func:`pretouch.world.seashell_geometry`'s ``mount``):
+        "pad" (the default), on the pad face, the hand straddling the object (A3); "tip"
+        (chapter 5's, docs/decisions.md F20 and A12), on the finger's end face, the hand
+        approaching fingertips first along the normal.
     speed : float, optional
         Approach speed [m/s]; the deployed 0.2 mm per reading when None.
     sensing_range : float, optional
@@ -105,6 +115,7 @@ class ProbeParams:
     max_backoffs: int = 2
     speed: float | None = None
     sensing_range: float | None = S.SENSING_RANGE
+    mount: str = "pad"
 
     def validate(self) -> "ProbeParams":
         for n in ("start_gap", "overshoot", "z_step", "arc_step", "meet_distance", "max_tilt"):
@@ -118,6 +129,8 @@ class ProbeParams:
             raise InputError(f"opening must be in (0, {_GRIPPER_PARAMS.max_opening}], got {self.opening}")
         if self.speed is not None:
             _checks.positive_float("speed", self.speed)
+        if self.mount not in ("pad", "tip"):
+            raise InputError(f"mount must be 'pad' or 'tip', got {self.mount!r}")
         if self.sensing_range is not None:
             _checks.positive_float("sensing_range", self.sensing_range)
         return self
@@ -204,9 +217,12 @@ def probe_frame(e: Ellipse, theta: float, params: ProbeParams):
     """The probe's axis and wrist axes at ellipse parameter ``theta``.
 
     Returns (sensor_xy (2,), axis (2,) inward travel, x (2,) the wrist's approach, tilt [rad]),
-    or None when no tilt up to ``max_tilt`` clears the palm.
+    or None when no tilt up to ``max_tilt`` clears the palm. The tip mount's probe is the
+    normal itself: the approach along it, no tilt.
     """
     p, n = e.point(theta), e.normal(theta)
+    if params.mount == "tip":
+        return p + params.start_gap * n, -n, -n, 0.0
     t = np.array([-n[1], n[0]])
     grown = Ellipse(e.center, e.semi_axes + params.fit_margin, e.angle)
     best = None
@@ -225,6 +241,22 @@ def probe_frame(e: Ellipse, theta: float, params: ProbeParams):
         if best is not None:
             return best
     return None
+
+
+def _probe_wrist(sensor_xy, axis2, x2, z: float, params: ProbeParams) -> np.ndarray:
+    """The wrist that puts the sensing pipe at (sensor_xy, z) with the approach x2: the
+    left pad's pipe looking along the closing direction (pad mount), or the left finger's
+    end-face pipe looking along the approach (tip mount; x2 is then the axis), level."""
+    axis = np.r_[axis2, 0.0]
+    if params.mount == "pad":
+        return grasp_pose(np.r_[sensor_xy, z] + 0.5 * params.opening * axis, np.r_[x2, 0.0], -axis)
+    x = np.r_[x2, 0.0]
+    y = np.array([-x[1], x[0], 0.0])  # z (up) cross x
+    w = np.eye(4)
+    w[:3, 0], w[:3, 1], w[:3, 2] = x, y, (0.0, 0.0, 1.0)
+    pipe_local = np.array([_GRIPPER_PARAMS.finger_x_max, 0.5 * params.opening + TIP_INSET, 0.0])
+    w[:3, 3] = np.r_[sensor_xy, z] - w[:3, :3] @ pipe_local
+    return w
 
 
 def _camera_xy(camera_position) -> np.ndarray:
@@ -274,7 +306,10 @@ def plan_and_probe(world, cluster, camera_position, table_height: float, *, para
     fitted = fit_ellipse(cloud)
     e = complete_depth(fitted, cam, cloud) if ellipse is None else ellipse
     reach = reach or {}
-    sensor = sensor or S.SeashellSensor()
+    sensor = sensor or S.SeashellSensor(geometry={"mount": params.mount})
+    if sensor.geometry.get("mount", "pad") != params.mount:
+        raise InputError(f"sensor's mount {sensor.geometry.get('mount', 'pad')!r} does not fit params.mount "
+                         f"{params.mount!r} (SeashellSensor(geometry={{'mount': ...}}))")
     reader = sensor.model if hasattr(sensor.model, "distance") else S.PipeAudioModel()
     top = float(np.max(cloud[:, 2])) - params.top_margin
     bottom = float(table_height) + PALM_HALF_Z + params.table_clearance
@@ -294,8 +329,7 @@ def plan_and_probe(world, cluster, camera_position, table_height: float, *, para
         if f is None:
             continue
         sxy, axis, x, _ = f
-        w = grasp_pose(np.r_[sxy - 0.5 * params.opening * (-axis), heights[0]], np.r_[x, 0.0], np.r_[-axis, 0.0])
-        if reach_check(w, **reach) == "":
+        if reach_check(_probe_wrist(sxy, axis, x, heights[0], params), **reach) == "":
             theta0 = float(th)
             break
     if theta0 is None:
@@ -323,7 +357,7 @@ def plan_and_probe(world, cluster, camera_position, table_height: float, *, para
                 break
             sxy, axis2, x2, tilt = frame
             axis = np.r_[axis2, 0.0]
-            wrist = grasp_pose(np.r_[sxy, z] + 0.5 * params.opening * axis, np.r_[x2, 0.0], -axis)
+            wrist = _probe_wrist(sxy, axis2, x2, float(z), params)
             probe = Probe(theta, float(z), axis, tilt, wrist, "")
             shift = 0
             for _ in range(params.max_backoffs + 1):
@@ -340,7 +374,7 @@ def plan_and_probe(world, cluster, camera_position, table_height: float, *, para
                 # The right pad is 9 cm in along the axis, past the object's near side: where
                 # it is in the object (a deep box), the start moves in, toward the unseen side;
                 # the palm or the sensor's pad in the object: out (docs/decisions.md A6).
-                way = -1 if hit[0] == "right_finger" else 1
+                way = -1 if (hit[0] == "right_finger" and params.mount == "pad") else 1
                 if shift * way < 0:
                     break  # it moved the other way, out of the other collision, into this one
                 shift += way
@@ -354,8 +388,8 @@ def plan_and_probe(world, cluster, camera_position, table_height: float, *, para
                     f = float(m.logs["seashell"]["frequency"][-1])
                     probe.frequency = f
                     probe.gap = reader.distance(f)
-                    tip = np.asarray(Gripper().fingertip(m.final_wrist, params.opening, True))
-                    probe.point = tip[:3, 3] + probe.gap * axis
+                    pipe = S.seashell_geometry(world, m.final_wrist, params.opening, left=True, **sensor.geometry)
+                    probe.point = np.asarray(pipe.origin, float) + probe.gap * axis
             probe.wall_time = time.perf_counter() - tp
             t_motion += probe.wall_time
             seq.probes.append(probe)
