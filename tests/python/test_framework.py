@@ -420,3 +420,25 @@ def test_a_grasp_whose_pregrasp_pose_is_out_of_reach_is_passed_over():
     assert grasping.reach_check(pregrasp(wrist_on), **robots[True].reach) == ""
     with pytest.raises(ValueError, match="reach_pregrasp"):
         FrameworkParams(reach_pregrasp=None).validate()
+
+
+def test_a_replan_out_of_reach_executes_one_of_the_previous_rounds_grasps(monkeypatch):
+    """F21: after a probe, a replan whose candidates are all out of reach does not end the
+    trial unexecuted: the previous round's reachable grasps are executed as when stuck
+    (F11's most stable on the current map); without execute_when_stuck it ends unexecuted."""
+    from pretouch.framework import loop
+
+    real = loop._reachable
+    for stuck in (True, False):
+        robot = ScriptedRobot(SCENE)
+        # every candidate out of reach once the robot has probed
+        monkeypatch.setattr(loop, "_reachable", lambda g, reach, pre, r=robot: real(g, reach, pre) and not r.probes)
+        params = FrameworkParams(stability=grasping.stability_params(threshold=0.99), probe_budget=3,
+                                 probe_pose="straddle", execute_when_stuck=stuck)
+        trace = run_framework(robot, params)
+        assert robot.probes and trace.termination == "no_reachable_grasp"
+        if stuck:
+            assert len(robot.executed) == 1 and trace.outcome == "success"
+            assert any(e["kind"] == "skip" and "previous round" in e["reason"] for e in trace.events)
+        else:
+            assert robot.executed == [] and trace.outcome == "not_executed"

@@ -49,7 +49,7 @@ TERMINATIONS = {
     "no_table": "segmentation found no table in the frame",
     "no_object": "segmentation found no object on the table",
     "no_candidate": "the planner returned no grasp",
-    "no_reachable_grasp": "no candidate is within the arm's reach",
+    "no_reachable_grasp": "no candidate is within the arm's reach (after probes: of the replan; F21)",
     "stable_grasp": "a reachable grasp with s_l and s_r >= s_t (executed)",
     "probe_budget": "the probe budget was spent before a stable grasp",
     "no_reachable_probe": "every reachable candidate is unstable and none has a reachable probe",
@@ -104,7 +104,8 @@ class FrameworkParams:
     execute_when_stuck : bool
         On ``probe_budget`` or ``no_reachable_probe``, still execute a reachable grasp
         (``stuck_grasp`` says which; a robot at the table does something; Table 5.1
-        counts its outcome).
+        counts its outcome); and when a replan after probes has no reachable grasp,
+        execute one of the previous round's (docs/decisions.md F21).
     stuck_grasp : {"first", "most_stable"}
         Which reachable grasp ``execute_when_stuck`` executes: the planner's first, or
         the one with the largest min(s_l, s_r) on the final map (docs/decisions.md F11).
@@ -469,6 +470,7 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
     probes = 0
     blocked: list[np.ndarray] = []  # contact centroids whose probe could not start
     explored: list[np.ndarray] = []  # contact centroids probed already
+    last_reachable: list = []  # the previous round's reachable candidates (F21)
     while True:
         if occ_map is not None:
             with clock("cloud"):
@@ -508,8 +510,17 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
             observe("plan", round=trace.rounds, pca_box=box_corners(grasping.find_object_box(obj)),
                     weighted_box=box_corners(plan.box), wrist=np.asarray(g0.wrist, float), opening=float(g0.opening),
                     family=g0.family, reachable=bool(reachable))
+        if not reachable and last_reachable and params.probe and params.execute_when_stuck:
+            # F21: the probes moved the plan out of reach; the previous round's grasps are
+            # still where the arm goes, judged on the map as it is now.
+            trace.event("skip", round=trace.rounds, reason=f"none of {len(grasps)} replanned candidates is reachable: "
+                        f"the previous round's {len(last_reachable)}")
+            with clock("stability"):
+                judge = grasping.ContactStability(points, probs, stab_params)
+            return _stuck(robot, last_reachable, judge, params, trace, clock, "no_reachable_grasp", hand_ok)
         if not reachable:
             return trace.finish("no_reachable_grasp", f"none of {len(grasps)} candidates is reachable")
+        last_reachable = reachable
         if not params.probe:
             return _execute(robot, reachable[0], trace, clock, "unchecked_grasp", reactive=params.reactive)
         with clock("stability"):
