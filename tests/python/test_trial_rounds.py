@@ -1,10 +1,21 @@
 """The per-round speed-ups of Algorithm 1 (docs/decisions.md S3, S4) give the same trials.
 
-``fixtures/framework_traces.json`` holds the traces of :func:`run_framework` (minus their
+``fixtures/framework_traces*.json`` hold the traces of :func:`run_framework` (minus their
 timings) recorded with the code before those changes (the whole map's probabilistic cloud
 filtered in numpy, a planner search over every point at every pose); every trial must come
-out identical, event for event and float for float. Regenerate only from a tree whose
-answers are known good: ``python tests/python/test_trial_rounds.py --record``.
+out identical, event for event and float for float.
+
+Float for float is a property of one machine: the same code on another CPU can differ in
+the last bit (runtime-dispatched SIMD kernels: Embree's, numpy's, glibc's libm), and a
+probe's path then diverges. On this project's second machine 13 of the 18 trials differed
+from the first machine's recording, for the code before the speed-ups as for the code
+after them. So each file is one machine's recording of the code before the speed-ups; the
+machine running the test must reproduce one of them in every trial (a quick case picks
+which). On a machine that matches none the test fails and says so: record it there from
+the code before the speed-ups (``git worktree add /tmp/rec e89a634``, build its
+``pretouch._core`` there, put this file of commit 8aa2b76 in its ``tests/python`` and run
+it with ``--record``, the worktree's package first on the path), then check that this
+tree's traces equal that recording, and add it as a new ``framework_traces_N.json``.
 
 The press of the recording is the library's earlier one-litre model (:func:`recorded_press`,
 every part fixed); the test builds the scenes with it, so the comparison stays one of the
@@ -13,9 +24,9 @@ same code paths on the same input.
 
 from __future__ import annotations
 
+import glob
 import json
 import os
-import sys
 
 import numpy as np
 import pytest
@@ -25,7 +36,8 @@ from pretouch.framework import FrameworkParams, SimulatedRobot, object_cloud, ru
 from pretouch.mapping import MapParams, OccupancyMap
 from pretouch.world import objects as world_objects
 
-FIXTURE = os.path.join(os.path.dirname(__file__), "fixtures", "framework_traces.json")
+# One machine's recording each (module docstring).
+FIXTURES = sorted(glob.glob(os.path.join(os.path.dirname(__file__), "fixtures", "framework_traces*.json")))
 # (object, preset, condition, seed): both objects, both presets, the framework (the bottle
 # runs its 10-probe budget) and the two no-probe conditions of Table 5.1.
 CASES = ([(kind, preset, "framework", seed) for preset, seeds in (("thesis", (0, 1, 2)), ("deployed", (0, 1)))
@@ -74,10 +86,29 @@ def _key(kind: str, preset: str, condition: str, seed: int) -> str:
     return f"{kind}/{preset}/{condition}/{seed}"
 
 
+def _recordings() -> dict[str, dict]:
+    out = {}
+    for path in FIXTURES:
+        with open(path) as f:
+            out[os.path.basename(path)] = json.load(f)["traces"]
+    return out
+
+
 @pytest.fixture(scope="module")
 def recorded():
-    with open(FIXTURE) as f:
-        return json.load(f)["traces"]
+    """The recording this machine reproduces: the one whose trace of a quick no-probe case
+    equals this machine's (every other case must then equal it too)."""
+    recordings = _recordings()
+    probe_case = CASES[-7]  # coffee_press / thesis / baseline / 1: the two machines' differ
+    with pytest.MonkeyPatch.context() as mp:  # module scope: set up before the autouse press
+        mp.setitem(world_objects.LIBRARY, "coffee_press", recorded_press)
+        got = _trace(*probe_case)
+    for name, traces in recordings.items():
+        if traces[_key(*probe_case)] == got:
+            return traces
+    pytest.fail(f"this machine's trace of {_key(*probe_case)} equals none of the recordings "
+                f"{sorted(recordings)}: its floating point differs from theirs; record it from the code before "
+                "the speed-ups (module docstring) to check the speed-ups here")
 
 
 @pytest.mark.parametrize("kind,preset,condition,seed", CASES)
@@ -91,10 +122,14 @@ def test_trace_is_the_recorded_one(recorded, kind, preset, condition, seed):
     assert got == want
 
 
-def test_fixture_covers_many_rounds(recorded):
+def test_fixture_covers_many_rounds():
     # The comparison is only worth something if trials replan: the bottle probes.
-    assert max(t["rounds"] for t in recorded.values()) >= 5
-    assert {t["termination"] for t in recorded.values()} >= {"probe_budget", "no_reachable_probe"}
+    recordings = _recordings()
+    assert len(recordings) >= 2
+    for traces in recordings.values():
+        assert {_key(*c) for c in CASES} == set(traces)
+        assert max(t["rounds"] for t in traces.values()) >= 5
+        assert {t["termination"] for t in traces.values()} >= {"probe_budget", "no_reachable_probe"}
 
 
 
@@ -181,16 +216,3 @@ def test_object_cloud_of_a_map_is_object_cloud_of_its_whole_cloud():
         np.testing.assert_array_equal(a[1], b[1])
         assert len(a[0])
 
-
-if __name__ == "__main__" and sys.argv[1:] == ["--record"]:
-    import subprocess
-
-    world_objects.LIBRARY["coffee_press"] = recorded_press
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
-    out = {"provenance": f"run_framework traces (seconds removed) recorded with the code of commit {commit} by "
-                         "python tests/python/test_trial_rounds.py --record",
-           "traces": {_key(*c): _trace(*c) for c in CASES}}
-    with open(FIXTURE, "w") as f:
-        json.dump(out, f, indent=1, allow_nan=False)
-        f.write("\n")
-    print({k: (v["termination"], v["probes"], v["rounds"]) for k, v in out["traces"].items()})
