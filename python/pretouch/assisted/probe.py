@@ -12,10 +12,10 @@ of the camera's cloud (or the half periphery is covered).
 
 Each probe's axis is the fitted ellipse's inward normal at that probe, so the probe
 follows a curved surface. With the pad-mounted pipe (``ProbeParams.mount`` "pad", the
-default here) the sensor sits on the pad, 23.5 mm in front of the palm, and the object must pass between the fingers; for a
-round object wider than that the palm would meet the body, so the probe's axis tilts off
-the normal, toward the palm's side, by the least angle at which the palm clears the fitted
-ellipse (docs/decisions.md A3). With the tip-mounted pipe of chapter 5's probes ("tip";
+default here) the sensor sits on the pad, 23.5 mm in front of the palm, and the object
+must pass between the fingers; for a round object wider than that the palm would meet the
+body, so the probe's axis tilts off the normal, toward the palm's side, by the least angle
+at which the palm clears the fitted ellipse (docs/decisions.md A3). With the tip-mounted pipe of chapter 5's probes ("tip";
 F20, A12) the hand moves fingertips first along the normal, the left finger's pipe on it,
 untilted. What the fit misses, the true-geometry collision check of the approach catches:
 such a probe stops with outcome "collision".
