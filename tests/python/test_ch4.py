@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from pretouch.assisted import run_trial, run_trial_weights, trial_scene
+from pretouch.assisted import ProbeParams, run_trial, run_trial_weights, trial_scene
 from pretouch.assisted.figures import example_seed, fig44, gripper_outline
 from pretouch.assisted.trial import true_center
 from pretouch.experiments import ch4
@@ -94,14 +94,32 @@ def test_the_command_line_runs_ch4_with_its_options(monkeypatch, capsys):
 
     seen = {}
 
-    def fake(output, trials, scheduler, workers, seed):
-        seen.update(output=output, trials=trials, scheduler=scheduler, workers=workers, seed=seed)
+    def fake(output, trials, scheduler, workers, seed, mount):
+        seen.update(output=output, trials=trials, scheduler=scheduler, workers=workers, seed=seed, mount=mount)
         return "report"
 
     monkeypatch.setattr(ch4, "write_ch4", fake)
     assert cli.main(["ch4", "--trials", "7", "--scheduler", "tcp://h:8786", "--output", "o", "--seed", "2"]) == 0
-    assert seen == {"output": "o", "trials": 7, "scheduler": "tcp://h:8786", "workers": 2, "seed": 2}
+    assert seen == {"output": "o", "trials": 7, "scheduler": "tcp://h:8786", "workers": 2, "seed": 2, "mount": "pad"}
     assert "report" in capsys.readouterr().out
+    assert cli.main(["ch4", "--mount", "tip"]) == 0 and seen["mount"] == "tip"
+    with pytest.raises(SystemExit):
+        cli.main(["ch4", "--mount", "wrist"])
+
+
+def test_the_tip_mount_runs_the_pretouch_trials_with_the_tip_pipe_and_keeps_the_pads_task_ids():
+    pad, tip = ch4.ch4_tasks(2), ch4.ch4_tasks(2, mount="tip")
+    assert all("mount" not in c for c, _ in pad)  # the pad's tasks (and their ids) as before
+    assert [(c, s) for c, s in tip if c["condition"] == "camera"] == [(c, s) for c, s in pad if c["condition"] == "camera"]
+    assert all(c["mount"] == "tip" for c, _ in tip if c["condition"] == "pretouch")
+    config = {"object": "snapple_bottle", "condition": "pretouch", "weights": "10", "mount": "tip"}
+    row = ch4.ch4_trial(config, 0)
+    (rec,) = run_trial_weights("snapple_bottle", "pretouch", (10,), 0, probe_params=ProbeParams(mount="tip"))
+    assert (row["success"], row["outcome"], row["points"], row["probes"]) == \
+        (rec.success, rec.outcome, rec.n_points, rec.n_probes)
+    padrow = ch4.ch4_trial({**config, "mount": "pad"}, 0)
+    assert padrow == ch4.ch4_trial({k: v for k, v in config.items() if k != "mount"}, 0)
+    assert (row["probes"], row["points"]) != (padrow["probes"], padrow["points"])  # another pipe, other probes
 
 
 def test_bad_experiment_arguments_are_refused_by_name(tmp_path):
@@ -109,6 +127,10 @@ def test_bad_experiment_arguments_are_refused_by_name(tmp_path):
         ch4.write_ch4(tmp_path, trials=0)
     with pytest.raises(ValueError, match="objects"):
         ch4.write_ch4(tmp_path, trials=1, objects=("teapot",))
+    with pytest.raises(ValueError, match="mount"):
+        ch4.write_ch4(tmp_path, trials=1, mount="wrist")
+    with pytest.raises(ValueError, match="mount"):
+        ch4.ch4_tasks(1, mount="wrist")
     with pytest.raises(ValueError, match="obj"):
         fig44("teapot", 0)
     with pytest.raises(ValueError, match="weight"):

@@ -82,9 +82,10 @@ def example_seed(rows: list[dict], obj: str, weight: int = 10) -> int:
     return seeds[0]
 
 
-def fig44(obj: str, seed: int, path=None, weight: int = 10):
+def fig44(obj: str, seed: int, path=None, weight: int = 10, probe_params=None):
     """The Fig. 4.4 panel pair of ``obj`` for ``seed``: without pretouch (left) and with it
-    (right, W = ``weight``), each as top and side views. Saved to ``path`` (PNG) when given.
+    (right, W = ``weight``; ``probe_params`` as :func:`run_trial`'s), each as top and side
+    views. Saved to ``path`` (PNG) when given.
 
     Returns
     -------
@@ -100,7 +101,7 @@ def fig44(obj: str, seed: int, path=None, weight: int = 10):
 
     fig, axes = plt.subplots(2, 2, figsize=(9, 7.5))
     for col, condition in enumerate(("camera", "pretouch")):
-        rec = run_trial(obj, condition, weight, seed)
+        rec = run_trial(obj, condition, weight, seed, probe_params=probe_params)
         name = "without pretouch" if condition == "camera" else f"with pretouch (W = {weight}, {rec.n_points} points)"
         draw_trial(axes[0, col], axes[1, col], rec, name)
     handles, labels = {}, []

@@ -26,11 +26,11 @@ from pathlib import Path
 import numpy as np
 
 from .. import _checks
-from ..assisted import OBJECTS, run_trial_weights, trial_scene
+from ..assisted import OBJECTS, ProbeParams, run_trial_weights, trial_scene
 from ..runs import atomic_write_text
 from .runner import run_trials, wilson_interval
 
-__all__ = ["OBJECTS", "WEIGHTS", "PRIMARY_WEIGHT", "THESIS_CLAIMS", "ch4_trial", "ch4_tasks", "run_ch4",
+__all__ = ["OBJECTS", "WEIGHTS", "PRIMARY_WEIGHT", "MOUNTS", "THESIS_CLAIMS", "ch4_trial", "ch4_tasks", "run_ch4",
            "summarize", "paired", "report", "write_ch4"]
 
 #: The W sweep (issue text: 1, 5, 10, 20).
@@ -41,6 +41,9 @@ PRIMARY_WEIGHT = 10
 #: A grasp is "centred" when the object's true centre lies within this of the middle
 #: between the fingers, along the closing direction [m] (docs/decisions.md A10).
 CENTRED_TOLERANCE = 0.01
+#: Where the probes' seashell pipe is (ProbeParams.mount): the pad (the default) or the
+#: fingertip's end face (chapter 5's, docs/decisions.md F20, A12).
+MOUNTS = ("pad", "tip")
 #: Probe outcomes counted per trial (pretouch.assisted.Probe.outcome).
 PROBE_OUTCOMES = ("seashell", "collision", "distance", "blocked", "unreachable")
 
@@ -63,12 +66,15 @@ def _weights(config: dict) -> tuple[int, ...]:
 
 def ch4_trial(config: dict, seed: int) -> dict:
     """One trial: ``config`` {"object": one of :data:`OBJECTS`, "condition": "camera" |
-    "pretouch", "weights": "1 5 10 20" (pretouch; W values separated by spaces)}; the row
+    "pretouch", "weights": "1 5 10 20" (pretouch; W values separated by spaces), "mount": "tip"
+    (pretouch, optional: the probes' pipe on the fingertip, :data:`MOUNTS`)}; the row
     (scalars). Offsets in millimetres; per-W columns end in ``_w<W>``; the columns without a
     suffix are W = :data:`PRIMARY_WEIGHT` (or the first W when it is not swept)."""
     obj, condition = config["object"], config["condition"]
     weights = _weights(config)
-    recs = run_trial_weights(obj, condition, weights, seed)
+    mount = config.get("mount", "pad")
+    recs = run_trial_weights(obj, condition, weights, seed,
+                             probe_params=None if mount == "pad" else ProbeParams(mount=mount))
     head = next((r for r in recs if r.weight == PRIMARY_WEIGHT), recs[0])
     e = trial_scene(obj, seed).objects[0]
     row = {"x": round(e.x, 5), "y": round(e.y, 5), "yaw_deg": round(e.yaw_deg, 3),
@@ -98,21 +104,28 @@ def ch4_trial(config: dict, seed: int) -> dict:
     return row
 
 
-def ch4_tasks(trials: int, objects=OBJECTS, weights=WEIGHTS, seed: int = 0) -> list[tuple[dict, int]]:
-    """Every (config, seed): the same ``trials`` seeds for both conditions of each object."""
+def ch4_tasks(trials: int, objects=OBJECTS, weights=WEIGHTS, seed: int = 0,
+              mount: str = "pad") -> list[tuple[dict, int]]:
+    """Every (config, seed): the same ``trials`` seeds for both conditions of each object.
+    ``mount`` goes into the pretouch configs only when it is not the default "pad", so the
+    pad's tasks keep their ids (and a run resumes); the camera condition does not probe."""
+    if mount not in MOUNTS:
+        raise ValueError(f"mount must be one of {MOUNTS}, got {mount!r}")
     w = " ".join(str(int(x)) for x in weights)
+    pre = {"weights": w, **({} if mount == "pad" else {"mount": mount})}
     out = []
     for o in objects:
         for c in ("camera", "pretouch"):
-            config = {"object": o, "condition": c, **({"weights": w} if c == "pretouch" else {})}
+            config = {"object": o, "condition": c, **(pre if c == "pretouch" else {})}
             out += [(config, seed * 100000 + i) for i in range(trials)]
     return out
 
 
 def run_ch4(output, trials: int = 100, scheduler: str | None = None, workers: int | None = None,
-            serial: bool = False, seed: int = 0, objects=OBJECTS, weights=WEIGHTS, progress=None) -> list[dict]:
+            serial: bool = False, seed: int = 0, objects=OBJECTS, weights=WEIGHTS, progress=None,
+            mount: str = "pad") -> list[dict]:
     """Runs the trials into the CSV ``output`` (resumable); returns its rows."""
-    return run_trials(ch4_trial, ch4_tasks(trials, objects, weights, seed), output, scheduler=scheduler,
+    return run_trials(ch4_trial, ch4_tasks(trials, objects, weights, seed, mount), output, scheduler=scheduler,
                       workers=workers, serial=serial, progress=progress)
 
 
@@ -273,23 +286,30 @@ def report(summary: list[dict], pairs: list[dict]) -> str:
 
 def write_ch4(output, trials: int = 100, scheduler: str | None = None, workers: int | None = None,
               seed: int = 0, serial: bool = False, figures: bool = True, objects=OBJECTS,
-              progress=None) -> str:
+              progress=None, mount: str = "pad") -> str:
     """Runs the experiment into the folder ``output``: ``fig44_trials.csv`` (resumable),
     ``fig44_summary.json``, ``fig44.md`` (the report, returned) and, with ``figures``,
-    ``fig44_<object>.png`` (:mod:`pretouch.assisted.figures`, one seed per object)."""
+    ``fig44_<object>.png`` (:mod:`pretouch.assisted.figures`, one seed per object).
+    ``mount``: where the probes' pipe is (:data:`MOUNTS`; "tip": chapter 5's, A12)."""
     trials = _checks.positive_int("trials", trials)
+    if mount not in MOUNTS:
+        raise ValueError(f"mount must be one of {MOUNTS}, got {mount!r}")
     for o in objects:
         if o not in OBJECTS:
             raise ValueError(f"objects must be among {OBJECTS}, got {o!r}")
     out = Path(output)
     out.mkdir(parents=True, exist_ok=True)
     rows = run_ch4(out / "fig44_trials.csv", trials, scheduler, workers, serial=serial, seed=seed,
-                   objects=objects, progress=progress)
+                   objects=objects, progress=progress, mount=mount)
     summary = summarize(rows)
     pairs = paired(rows)
     atomic_write_text(out / "fig44_summary.json",
                       json.dumps({"summary": summary, "paired": pairs}, indent=2, default=str) + "\n")
     text = report(summary, pairs)
+    if mount != "pad":
+        title, rest = text.split("\n", 1)
+        text = (f"{title}\n\nThe probes' seashell pipe is {mount}-mounted (`ProbeParams(mount={mount!r})`, "
+                f"docs/decisions.md A12); the camera condition does not probe.\n{rest}")
     if figures:
         from ..assisted.figures import example_seed, fig44
 
@@ -297,7 +317,7 @@ def write_ch4(output, trials: int = 100, scheduler: str | None = None, workers: 
         for o in objects:
             s = example_seed(rows, o)
             path = out / f"fig44_{o}.png"
-            fig44(o, s, path)
+            fig44(o, s, path, probe_params=None if mount == "pad" else ProbeParams(mount=mount))
             lines.append(f"- `{path.name}`: seed {s}")
         text += "\n".join(lines) + "\n"
     atomic_write_text(out / "fig44.md", text)

@@ -34,7 +34,7 @@ def _ch3(args) -> int:
 def _ch4(args) -> int:
     from .ch4 import write_ch4
 
-    print(write_ch4(_output(args), _trials(args), args.scheduler, args.workers, args.seed))
+    print(write_ch4(_output(args), _trials(args), args.scheduler, args.workers, args.seed, mount=args.mount))
     return 0
 
 
@@ -144,6 +144,10 @@ def add_reproduce_parser(subparsers) -> argparse.ArgumentParser:
     g.add_argument("--fresh", action="store_true",
                    help="start over in a folder that holds a run (by default a rerun with the same "
                         "seed and readings resumes it, skipping finished experiments)")
+    g = p.add_argument_group("ch4")
+    g.add_argument("--mount", choices=("pad", "tip"), default="pad",
+                   help="where the probes' seashell pipe is: on the pad (default) or the fingertip's end face "
+                        "(chapter 5's; docs/decisions.md A12)")
     g = p.add_argument_group("ch4-reactive")
     g.add_argument("--quick", action="store_true", help="a 4 x 2 grid, one deflection: well under a minute")
     g = p.add_argument_group("ch5, ch5-figures, ch5-library")
