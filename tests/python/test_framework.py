@@ -442,3 +442,47 @@ def test_a_replan_out_of_reach_executes_one_of_the_previous_rounds_grasps(monkey
             assert any(e["kind"] == "skip" and "previous round" in e["reason"] for e in trace.events)
         else:
             assert robot.executed == [] and trace.outcome == "not_executed"
+
+
+def small_box_points(y0=0.15, spacing=0.003):
+    """The faces of a 4 x 4 x 10 cm box at (0.05, y0) that the camera at ORIGIN sees."""
+    ys = np.arange(y0 - 0.02, y0 + 0.02 + 1e-9, spacing)
+    zs = np.arange(0.75 + spacing, 0.85 + 1e-9, spacing)
+    y, z = np.meshgrid(ys, zs)
+    front = np.column_stack([np.full(y.size, 0.03), y.ravel(), z.ravel()])
+    xs = np.arange(0.03, 0.07 + 1e-9, spacing)
+    x, y = np.meshgrid(xs, ys)
+    return np.vstack([front, np.column_stack([x.ravel(), y.ravel(), np.full(x.size, 0.85)])])
+
+
+def test_the_robots_target_point_picks_the_object_and_params_override_it():
+    table = without_box_footprint(table_points())
+    table = table[~((np.abs(table[:, 0] - 0.05) < 0.02) & (np.abs(table[:, 1] - 0.15) < 0.02))]
+    points = np.vstack([table, box_points(), small_box_points()])
+    params = FrameworkParams(stability=grasping.stability_params(threshold=0.5))
+
+    def executed_y(robot, p=params):
+        trace = run_framework(robot, p)
+        assert trace.termination == "stable_grasp", trace.detail
+        w = robot.executed[-1]
+        return float((w[:3, 3] + 0.18 * w[:3, 0])[1])  # the fingertips' y
+
+    robot = ScriptedRobot(points)
+    assert abs(executed_y(robot)) < 0.05  # no pick: the largest cluster, the big box
+    robot.target_point = (0.05, 0.15)  # an operator's pick: the small box
+    assert abs(executed_y(robot) - 0.15) < 0.05
+    assert abs(executed_y(robot, replace(params, target_point=(0.05, 0.0)))) < 0.05  # params win
+    robot.target_point = (0.1,)
+    with pytest.raises(ValueError, match="target_point"):
+        run_framework(robot, params)
+
+
+def test_the_simulated_robot_points_at_its_target_only_among_several_objects():
+    from pretouch.experiments.ch5 import trial_scene
+    from pretouch.world import load_scene
+
+    assert SimulatedRobot(trial_scene("juice_bottle", 0)).target_point is None  # Table 5.1: the largest cluster
+    scene = load_scene("scenes/pretouch_grasping.toml")
+    for i in (0, 4):
+        e = scene.objects[i]
+        assert SimulatedRobot(scene, target=i).target_point == (e.x, e.y)

@@ -164,8 +164,10 @@ class FrameworkParams:
     shadows : ShadowParams
     target_point : tuple of 2 float, optional
         The object to grasp in a cluttered scene: the cluster whose centroid is nearest
-        this world x-y [m] (an operator's pick). None: the largest cluster (the deployed
-        segmentation keeps only it).
+        this world x-y [m] (an operator's pick). None: the robot's ``target_point`` where
+        it offers one (:class:`SimulatedRobot`'s in a scene of several objects,
+        docs/decisions.md F22), else the largest cluster (the deployed segmentation keeps
+        only it).
     """
 
     map: MapParams = field(default_factory=MapParams)
@@ -367,14 +369,16 @@ def run_framework(robot, params: FrameworkParams | None = None, segmentation_see
     Raises
     ------
     ValueError
-        Bad ``params`` (before anything runs), or a ``probe_pose`` that does not fit the
-        robot's ``seashell_mount`` (where it says: "tip" with "tip", the pad poses with "pad").
+        Bad ``params`` (before anything runs), a ``probe_pose`` that does not fit the
+        robot's ``seashell_mount`` (where it says: "tip" with "tip", the pad poses with
+        "pad"), or a robot ``target_point`` that is not a finite x-y.
     """
     params = (params or FrameworkParams()).validate()
     mount = getattr(robot, "seashell_mount", None)
     if params.probe and mount is not None and (params.probe_pose == "tip") != (mount == "tip"):
         raise ValueError(f"probe_pose {params.probe_pose!r} does not fit the robot's seashell_mount {mount!r} "
                          "('tip' probes need the tip-mounted pipe, the others the pad's)")
+    _robot_target_point(robot)  # a bad pick is the caller's error, before anything runs
     trace = Trace()
     clock = _Clock(trace)
     clock.observe = Observer(observer)  # travels with the clock to every stage
@@ -387,6 +391,14 @@ def run_framework(robot, params: FrameworkParams | None = None, segmentation_see
         trace.finish("error", f"{type(e).__name__}: {e}")
     trace.add_time("total", time.perf_counter() - t_start)
     return trace
+
+
+def _robot_target_point(robot):
+    """The robot's optional ``target_point`` (x-y [m] or None), checked."""
+    point = getattr(robot, "target_point", None)
+    if point is not None and not (np.shape(point) == (2,) and np.all(np.isfinite(np.asarray(point, float)))):
+        raise ValueError(f"robot.target_point must be None or a finite (x, y) [m], got {point!r}")
+    return point
 
 
 def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Clock) -> None:
@@ -404,8 +416,9 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
     # parts (the press's base, handle and lid) come out as separate clusters.
     sizes = [len(o.indices) for o in seg.objects]
     i_obj = int(np.argmax(sizes))
-    if params.target_point is not None:  # the cluster nearest the operator's pick
-        i_obj = int(np.argmin([np.linalg.norm(np.asarray(o.centroid, float)[:2] - np.asarray(params.target_point, float))
+    pick = params.target_point if params.target_point is not None else _robot_target_point(robot)
+    if pick is not None:  # the cluster nearest the operator's pick
+        i_obj = int(np.argmin([np.linalg.norm(np.asarray(o.centroid, float)[:2] - np.asarray(pick, float))
                                for o in seg.objects]))
     c0 = np.asarray(seg.objects[i_obj].centroid, float)
     members = [i for i, o in enumerate(seg.objects)

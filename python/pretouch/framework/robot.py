@@ -149,6 +149,9 @@ class Robot(Protocol):
 
     #: Keyword arguments of :func:`pretouch.grasping.reach_check` (shoulder [m], ...).
     reach: dict
+    #: Optional: the x-y [m] of the object to grasp (an operator's pick), or None for the
+    #: largest cluster; :class:`FrameworkParams`'s ``target_point`` overrides it.
+    #: target_point: tuple | None
 
     def capture(self) -> DepthCapture:
         """One depth frame of the table, world frame."""
@@ -178,7 +181,9 @@ class SimulatedRobot:
     scene : Scene
         The table, the objects, the camera and the robot's shoulder.
     target : int
-        The object to grasp (index in ``scene.objects``).
+        The object to grasp (index in ``scene.objects``): the one the outcome is judged
+        on and, in a scene of several objects, the one the loop plans for
+        (:attr:`target_point`).
     seed : int
         Every noise draw (camera frames, seashell readings) derives from it.
     camera : KinectCamera, optional
@@ -227,6 +232,17 @@ class SimulatedRobot:
         self.reach = {"shoulder": tuple(float(v) for v in scene.shoulder)}
         self._captures = 0
         self._probes = 0
+
+    @property
+    def target_point(self) -> tuple[float, float] | None:
+        """The target object's x-y [m] when the scene holds several objects (the operator's
+        pick a real robot gets from its user), so that the loop plans for the object the
+        outcome is judged on; None for a lone object, whose largest cluster it is (the
+        deployed segmentation's rule, Table 5.1's trials; docs/decisions.md F22)."""
+        if len(self.scene.objects) < 2:
+            return None
+        e = self.scene.objects[self.target]
+        return (float(e.x), float(e.y))
 
     def capture(self) -> DepthCapture:
         pose = self.scene.camera_pose()
