@@ -100,7 +100,8 @@ def _box(ax, lo, hi):
 
 
 def _colorbar(fig, sc, ax):
-    cb = fig.colorbar(sc, ax=ax, shrink=0.6)
+    # pad: clear of the 3-D axes' z tick labels, which sit where a 2-D plot has none.
+    cb = fig.colorbar(sc, ax=ax, shrink=0.6, pad=0.12)
     ticks = np.array([0.5, 0.6, 0.7, 0.8, 0.9, 0.97])
     cb.set_ticks(_logodds(ticks))
     cb.set_ticklabels([f"{t:.2f}" for t in ticks])
