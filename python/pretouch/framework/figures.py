@@ -321,7 +321,8 @@ def fig5_6(path, record: Recorder, title: str = "") -> Path:
         ax.set_title("(d) last plan\nnot executed")
     _limits(ax, lo, hi)
     if sc is not None:
-        fig.colorbar(sc, ax=ax, shrink=0.7, label="occupancy probability")
+        # pad: clear of the 3-D axes' z tick labels.
+        fig.colorbar(sc, ax=ax, shrink=0.7, pad=0.12, label="occupancy probability")
     if title:
         fig.suptitle(title)
     fig.tight_layout(rect=(0, 0, 1, 0.93 if title else 1))
