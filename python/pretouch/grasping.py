@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from ._core import grasping as _g
+from ._core import world as _w
 from . import _params
 
 BoxParams = _g.BoxParams
@@ -43,6 +44,8 @@ GraspFeatures = _g.GraspFeatures
 ContactStability = _g.ContactStability
 StabilityResult = _g.StabilityResult
 FingerContact = _g.FingerContact
+#: The tip-mounted pipe's opening outward of the pad face [m]: the world's default (its one home).
+_TIP_INSET = _w.SeashellParams().tip_inset
 
 #: Names of the nine quality features, in the order of ``GraspFeatures.as_list()``.
 FEATURE_NAMES = ("point_count", "palm_dist", "side_dist", "overhead", "fits_in_hand", "not_edge",
@@ -233,16 +236,62 @@ def straddle_probe(wrist, contact: FingerContact, other: FingerContact, params: 
     return out, opening, backoff
 
 
+def tip_pipe_wrist(pipe_point, approach, opening: float, rolled: bool = False,
+                   tip_inset: float | None = None) -> np.ndarray:
+    """The level wrist that puts the tip-mounted pipe of the left finger (on its end face,
+    ``tip_inset`` outward of the pad face: ``mount="tip"`` of
+    :func:`pretouch.world.seashell_geometry`) at ``pipe_point`` looking along ``approach``
+    (the wrist's x), the hand open to ``opening``; rolled: half a turn about the approach
+    (wrist z down), the same pipe line with the palm and the other finger on the other side.
+
+    Parameters
+    ----------
+    pipe_point : (3,) [m]
+    approach : (3,)
+        A horizontal unit vector (the hand is level).
+    opening : float
+        Pad separation [m].
+    rolled : bool
+    tip_inset : float, optional
+        [m]: where the robot's pipe is; ``SeashellParams().tip_inset`` (4 mm, the robot's
+        default) when None.
+
+    Returns
+    -------
+    (4, 4) wrist -> world
+    """
+    from .world.gripper import _GRIPPER as gripper
+
+    inset = _TIP_INSET if tip_inset is None else tip_inset
+    if not (isinstance(inset, (int, float, np.floating)) and np.isfinite(inset)
+            and 0 < inset < gripper.finger_thickness):
+        raise ValueError(f"tip_inset must be in (0, finger_thickness) m, got {tip_inset!r}")
+    if not (isinstance(opening, (int, float, np.floating)) and 0 < opening <= gripper.max_opening):
+        raise ValueError(f"opening must be in (0, max_opening] m, got {opening!r}")
+    if np.shape(approach) != (3,):
+        raise ValueError(f"approach must be a horizontal unit vector (3,), got {approach!r}")
+    ax, ay, az = approach
+    if not (abs(az) < 1e-9 and abs(np.hypot(ax, ay) - 1.0) < 1e-9):
+        raise ValueError(f"approach must be a horizontal unit vector (3,), got {approach!r}")
+    # No np.cross (tip_probe asks this for every unstable contact of every candidate): with
+    # z = (0, 0, s), z x x is (-s x_y, s x_x, 0) exactly.
+    s = -1.0 if rolled else 1.0  # wrist z: up, or down (rolled)
+    r = np.array([[ax, -s * ay, 0.0], [ay, s * ax, 0.0], [0.0, 0.0, s]])
+    pipe_local = np.array([gripper.finger_x_max, 0.5 * opening + inset, 0.0])
+    out = np.eye(4)
+    out[:3, :3] = r
+    out[:3, 3] = np.asarray(pipe_point, float) - r @ pipe_local
+    return out
+
+
 def tip_probe(contact: FingerContact, params: StabilityParams | None = None, rolled: bool = False,
-              tip_inset: float = 4e-3) -> tuple[np.ndarray, float, float]:
+              tip_inset: float | None = None) -> tuple[np.ndarray, float, float]:
     """The probe of ``contact`` with the tip-mounted pipe (thesis 5.4.3's "tip-mounted
     pretouch sensor"; docs/decisions.md F20): the hand points its approach (wrist x) along
-    the contact's probing direction, level, the left finger's pipe (on its end face,
-    ``tip_inset`` outward of the pad face: ``mount="tip"`` of
-    :func:`pretouch.world.seashell_geometry`) on the line through the contact centroid,
-    ``params.probe_backoff`` before it, the hand open to its widest. The probe moves the hand
-    along its own x, fingertips first, as the authors' probe does (each reading 0.2 mm
-    along the wrist's x).
+    the contact's probing direction, level, the left finger's pipe on the line through the
+    contact centroid, ``params.probe_backoff`` before it, the hand open to its widest
+    (:func:`tip_pipe_wrist`). The probe moves the hand along its own x, fingertips first,
+    as the authors' probe does (each reading 0.2 mm along the wrist's x).
 
     Parameters
     ----------
@@ -251,11 +300,9 @@ def tip_probe(contact: FingerContact, params: StabilityParams | None = None, rol
     params : StabilityParams, optional
         ``probe_backoff`` [m].
     rolled : bool
-        The hand rolled half a turn about its approach (wrist z down, the authors' pose):
-        the same pipe line, the palm and the other finger on the other side.
-    tip_inset : float
-        [m], as ``SeashellParams.tip_inset``: where the robot's pipe is (4 mm, the
-        default of both and :class:`pretouch.framework.SimulatedRobot`'s).
+        The hand rolled half a turn about its approach (wrist z down, the authors' pose).
+    tip_inset : float, optional
+        As :func:`tip_pipe_wrist`'s: where the robot's pipe is.
 
     Returns
     -------
@@ -264,25 +311,16 @@ def tip_probe(contact: FingerContact, params: StabilityParams | None = None, rol
     from .world.gripper import _GRIPPER as gripper
 
     params = params or StabilityParams()
-    if not (np.isfinite(tip_inset) and 0 < tip_inset < gripper.finger_thickness):
-        raise ValueError(f"tip_inset must be in (0, finger_thickness) m, got {tip_inset!r}")
-    # The loop asks this for every unstable contact of every candidate: no np.cross (the
-    # same numbers: z x x with z = (0, 0, s) is (-s x_y, s x_x, 0) exactly).
     dx, dy, _ = contact.direction
     d = np.array([dx, dy, 0.0])
     n = np.linalg.norm(d)
     if not n > 1e-9:
         raise ValueError("contact.direction must have a horizontal component")
     x = d / n  # wrist x, level
-    s = -1.0 if rolled else 1.0  # wrist z: up, or down (rolled)
-    r = np.array([[x[0], -s * x[1], 0.0], [x[1], s * x[0], 0.0], [0.0, 0.0, s]])
     opening = float(gripper.max_opening)
     backoff = float(params.probe_backoff)
-    pipe_local = np.array([gripper.finger_x_max, 0.5 * opening + tip_inset, 0.0])
-    out = np.eye(4)
-    out[:3, :3] = r
-    out[:3, 3] = np.asarray(contact.centroid, float) - backoff * x - r @ pipe_local
-    return out, opening, backoff
+    wrist = tip_pipe_wrist(np.asarray(contact.centroid, float) - backoff * x, x, opening, rolled, tip_inset)
+    return wrist, opening, backoff
 
 
 def features_array(plan: PlanResult) -> np.ndarray:
@@ -294,4 +332,4 @@ __all__ = ["BoxParams", "PlannerParams", "StabilityParams", "ObjectBox", "XYMome
            "GraspCandidate", "GraspFeatures", "ContactStability", "StabilityResult", "FingerContact",
            "FEATURE_NAMES", "DEPLOYED_STABILITY", "box_params", "planner_params", "stability_params",
            "weighted_xy_moments", "find_object_box", "plan_grasps", "grasp_stability", "reach_check",
-           "probe_reachable", "straddle_probe", "tip_probe", "features_array"]
+           "probe_reachable", "straddle_probe", "tip_pipe_wrist", "tip_probe", "features_array"]

@@ -118,3 +118,20 @@ def test_the_loop_probes_with_the_tip_pose_on_a_tip_mounted_robot():
     probes = [e for e in trace.events if e["kind"] == "probe"]
     assert probes and {e["pose"] for e in probes} <= {"tip", "tip_rolled"}
     assert any(e["detected"] for e in probes)
+
+
+def test_tip_pipe_wrist_puts_the_pipe_on_the_point_and_names_bad_input():
+    world = parse_scene({"objects": []}).build_world()
+    point, x = np.array([0.1, -0.2, 0.9]), np.array([0.0, 1.0, 0.0])
+    for rolled in (False, True):
+        w = grasping.tip_pipe_wrist(point, x, 0.06, rolled=rolled)
+        g = seashell_geometry(world, w, 0.06, left=True, mount="tip")
+        np.testing.assert_allclose(np.asarray(g.origin), point, atol=1e-12)
+        np.testing.assert_allclose(np.asarray(g.direction), x, atol=1e-12)
+    for kw, name in (({"approach": [0.0, 0.0, 1.0]}, "approach"), ({"approach": [2.0, 0.0, 0.0]}, "approach"),
+                     ({"approach": [1.0, 0.0]}, "approach"), ({"opening": float("nan")}, "opening"),
+                     ({"opening": 0.5}, "opening"), ({"tip_inset": "4 mm"}, "tip_inset"),
+                     ({"tip_inset": float("nan")}, "tip_inset")):
+        args = {"pipe_point": point, "approach": x, "opening": 0.06, **kw}
+        with pytest.raises(ValueError, match=name):
+            grasping.tip_pipe_wrist(**args)

@@ -32,14 +32,12 @@ from scipy.spatial import cKDTree
 
 from .. import _checks
 from ..errors import InputError
-from ..grasping import reach_check
+from ..grasping import reach_check, tip_pipe_wrist
 from ..world import sensors as S
 from ..world.gripper import FINGERTIP_X, PALM_FRONT, Gripper, grasp_pose
 from .ellipse import Ellipse, complete_depth, fit_ellipse
 
 _GRIPPER_PARAMS = S._w.GripperParams()
-#: The tip-mounted pipe's opening, outward of the left pad's face [m] (SeashellParams.tip_inset).
-TIP_INSET = S._w.SeashellParams().tip_inset
 #: How far the palm's front face is behind the fingertip (sensor) along the approach [m].
 PALM_SETBACK = FINGERTIP_X - PALM_FRONT
 #: Palm half height [m]: the fingertip may go no lower than this plus ``table_clearance``.
@@ -129,8 +127,8 @@ class ProbeParams:
             raise InputError(f"opening must be in (0, {_GRIPPER_PARAMS.max_opening}], got {self.opening}")
         if self.speed is not None:
             _checks.positive_float("speed", self.speed)
-        if self.mount not in ("pad", "tip"):
-            raise InputError(f"mount must be 'pad' or 'tip', got {self.mount!r}")
+        if self.mount not in S.SEASHELL_MOUNTS:
+            raise InputError(f"mount must be one of {S.SEASHELL_MOUNTS}, got {self.mount!r}")
         if self.sensing_range is not None:
             _checks.positive_float("sensing_range", self.sensing_range)
         return self
@@ -250,13 +248,7 @@ def _probe_wrist(sensor_xy, axis2, x2, z: float, params: ProbeParams) -> np.ndar
     axis = np.r_[axis2, 0.0]
     if params.mount == "pad":
         return grasp_pose(np.r_[sensor_xy, z] + 0.5 * params.opening * axis, np.r_[x2, 0.0], -axis)
-    x = np.r_[x2, 0.0]
-    y = np.array([-x[1], x[0], 0.0])  # z (up) cross x
-    w = np.eye(4)
-    w[:3, 0], w[:3, 1], w[:3, 2] = x, y, (0.0, 0.0, 1.0)
-    pipe_local = np.array([_GRIPPER_PARAMS.finger_x_max, 0.5 * params.opening + TIP_INSET, 0.0])
-    w[:3, 3] = np.r_[sensor_xy, z] - w[:3, :3] @ pipe_local
-    return w
+    return tip_pipe_wrist(np.r_[sensor_xy, z], np.r_[x2, 0.0], params.opening)
 
 
 def _camera_xy(camera_position) -> np.ndarray:

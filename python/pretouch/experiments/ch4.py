@@ -28,6 +28,7 @@ import numpy as np
 from .. import _checks
 from ..assisted import OBJECTS, ProbeParams, run_trial_weights, trial_scene
 from ..runs import atomic_write_text
+from ..world.sensors import SEASHELL_MOUNTS
 from .runner import run_trials, wilson_interval
 
 __all__ = ["OBJECTS", "WEIGHTS", "PRIMARY_WEIGHT", "MOUNTS", "THESIS_CLAIMS", "ch4_trial", "ch4_tasks", "run_ch4",
@@ -43,7 +44,7 @@ PRIMARY_WEIGHT = 10
 CENTRED_TOLERANCE = 0.01
 #: Where the probes' seashell pipe is (ProbeParams.mount): the pad (the default) or the
 #: fingertip's end face (chapter 5's, docs/decisions.md F20, A12).
-MOUNTS = ("pad", "tip")
+MOUNTS = SEASHELL_MOUNTS
 #: Probe outcomes counted per trial (pretouch.assisted.Probe.outcome).
 PROBE_OUTCOMES = ("seashell", "collision", "distance", "blocked", "unreachable")
 

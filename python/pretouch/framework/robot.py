@@ -25,7 +25,7 @@ from ..mapping.probe import ProbeReadings, probe_readings
 from ..world import KinectCamera, ReactiveParams, SeashellSensor, approach, grasp as world_grasp, move_to, \
     reactive_grasp
 from ..world.gripper import GripperParams
-from ..world.sensors import SENSING_RANGE, PipeAudioModel
+from ..world.sensors import SEASHELL_MOUNTS, SENSING_RANGE, PipeAudioModel
 
 __all__ = ["DepthCapture", "ProbeResult", "GraspOutcome", "Robot", "SimulatedRobot", "derive_seed",
            "tabulated_cavity_distance"]
@@ -149,9 +149,9 @@ class Robot(Protocol):
 
     #: Keyword arguments of :func:`pretouch.grasping.reach_check` (shoulder [m], ...).
     reach: dict
-    #: Optional: the x-y [m] of the object to grasp (an operator's pick), or None for the
-    #: largest cluster; :class:`FrameworkParams`'s ``target_point`` overrides it.
-    #: target_point: tuple | None
+    # Optional, so not declared (a runtime-checkable Protocol would require it): a
+    # ``target_point`` attribute, the x-y [m] of the object to grasp (an operator's pick),
+    # or None for the largest cluster; FrameworkParams.target_point overrides it (F22).
 
     def capture(self) -> DepthCapture:
         """One depth frame of the table, world frame."""
@@ -217,8 +217,8 @@ class SimulatedRobot:
             raise ValueError(f"target must index scene.objects (0..{len(scene.objects) - 1}), got {target!r}")
         if sensor not in ("thesis", "deployed"):
             raise ValueError(f"sensor must be 'thesis' or 'deployed', got {sensor!r}")
-        if seashell_mount not in ("pad", "tip"):
-            raise ValueError(f"seashell_mount must be 'pad' or 'tip', got {seashell_mount!r}")
+        if seashell_mount not in SEASHELL_MOUNTS:
+            raise ValueError(f"seashell_mount must be one of {SEASHELL_MOUNTS}, got {seashell_mount!r}")
         self.seashell_mount = seashell_mount
         self.scene = scene
         self.target = int(target)

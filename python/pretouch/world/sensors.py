@@ -59,6 +59,9 @@ SEGMENT_MARGIN = 2
 #: cavity's f0 is 10,244 Hz, 744 Hz above the thesis threshold, over 4 times the spread of
 #: the default model's readings there (docs/decisions.md A9).
 SENSING_RANGE = 10e-3
+#: Where the seashell pipe can sit on a fingertip (:func:`seashell_geometry`'s ``mount``,
+#: docs/decisions.md F20): on the pad face, or on the finger's end face.
+SEASHELL_MOUNTS = ("pad", "tip")
 
 STOP_REASONS = ("seashell", "beam", "pressure", "force_limit", "position_limit", "collision", "distance", "time")
 
