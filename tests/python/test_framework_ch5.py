@@ -80,3 +80,59 @@ def test_candidate_outcomes_replay_the_trial_and_include_the_executed_grasp():
     assert r["rounds"] and all(sum(t.values()) > 0 for t in r["rounds"])
     left = row["held"].split("/")[0]
     assert any((row["outcome"], left) in t for t in r["rounds"])
+
+
+def _pointing(angle_deg: float, x: float = 0.05, y: float = 0.02) -> float:
+    """The yaw [deg] at which the glass press at (x, y) points its handle ``angle_deg``
+    (counter-clockwise) off the direction to the scene's default shoulder."""
+    import math
+
+    from pretouch.world import Scene
+
+    sh = Scene().shoulder
+    return math.degrees(math.atan2(sh[1] - y, sh[0] - x)) + angle_deg
+
+
+def test_handle_direction_and_angle_follow_the_parts_and_the_yaw():
+    assert ch5.handle_direction("glass_press") == pytest.approx([1.0, 0.0])  # the handle at object +x
+    assert ch5.handle_direction("juice_bottle") is None
+    with pytest.raises(ValueError, match="^kind must be"):
+        ch5.handle_direction("teapot")
+    row = {"object": "glass_press", "x": 0.0, "y": 0.0}
+    for yaw, expected in ((180.0, 0.0), (0.0, 180.0), (90.0, 90.0), (-90.0, 90.0), (135.0, 45.0)):
+        assert ch5.handle_angle({**row, "yaw_deg": yaw}, shoulder=(-1.0, 0.0, 1.0)) == pytest.approx(expected)
+    assert ch5.handle_angle({"object": "juice_bottle", "x": 0, "y": 0, "yaw_deg": 0}) is None
+    assert ch5.handle_angle({**row, "x": 0.05, "y": 0.02, "yaw_deg": _pointing(-30.0)}) == pytest.approx(30.0)
+
+
+def test_handle_breakdown_bins_counts_and_reports(tmp_path):
+    def r(angle, success, **kw):
+        return {"object": "glass_press", "condition": "framework", "x": "0.05", "y": "0.02",
+                "yaw_deg": str(_pointing(angle)), "success": "true" if success else "false", **kw}
+
+    rows = [r(10, True), r(20, False), r(40, True), r(170, True), r(100, False),
+            r(10, True, threshold="0.9"),  # the s_t sweep's rows are left out
+            {"object": "juice_bottle", "condition": "framework", "x": "0", "y": "0", "yaw_deg": "0", "success": "true"}]
+    b = ch5.handle_breakdown(rows)
+    cells = {x["bin"]: (x["successes"], x["trials"]) for x in b}
+    assert cells == {(0.0, 45.0): (2, 3), (90.0, 135.0): (0, 1), (135.0, 180.0): (1, 1)}
+    first = b[0]
+    assert (first["wilson_low"], first["wilson_high"]) == wilson_interval(2, 3)
+    text = ch5.handle_report(b)
+    assert "| glass_press | framework | 2/3 67 % [21, 94] | 0/1 0 % [0, 79] | 1/1 100 % [21, 100] |" in text
+    assert ch5.handle_report([]) == ""
+    assert ch5.plot_handle_breakdown(b, tmp_path / "h.png") and (tmp_path / "h.png").stat().st_size > 1000
+    assert not ch5.plot_handle_breakdown([], tmp_path / "none.png") and not (tmp_path / "none.png").exists()
+    with pytest.raises(ValueError, match="^bins must be"):
+        ch5.handle_breakdown(rows, bins=(0, 90, 45))
+
+
+def test_the_table51_report_has_the_handle_section_and_figure(tmp_path, monkeypatch):
+    rows = [{"object": "glass_press", "condition": "framework_plus", "x": "0.05", "y": "0.02",
+             "yaw_deg": str(_pointing(a)), "success": "true", "probes": "1", "outcome": "success",
+             "termination": "probe_budget", "held": "beaker/beaker", "executions": "1"} for a in (10, 100)]
+    monkeypatch.setattr(ch5, "run_table51", lambda *a, **k: rows)
+    text = ch5.write_table51(tmp_path, trials=1)
+    assert "Success by where the handle pointed" in text and "| glass_press | framework_plus | 1/1 100 %" in text
+    assert (tmp_path / "table51_thesis.md").read_text() == text
+    assert (tmp_path / "table51_thesis_handle.png").stat().st_size > 1000

@@ -29,11 +29,13 @@ from .. import _checks, grasping
 from ..framework import CONDITIONS, FrameworkParams, SimulatedRobot, derive_seed, run_framework
 from ..mapping import MapParams
 from ..world import Scene
+from ..world.objects import LIBRARY
 from ..world.scene import ObjectEntry
 from .runner import run_trials, wilson_interval
 
-__all__ = ["OBJECTS", "THESIS_TABLE51", "trial_scene", "table51_trial", "held_parts", "executions", "table51_tasks",
-           "run_table51", "summarize", "report", "plot_table51", "write_table51", "write_threshold_sweep"]
+__all__ = ["OBJECTS", "THESIS_TABLE51", "HANDLE_BINS", "trial_scene", "table51_trial", "held_parts", "executions",
+           "table51_tasks", "run_table51", "summarize", "report", "handle_direction", "handle_angle", "handle_breakdown",
+           "handle_report", "plot_table51", "plot_handle_breakdown", "write_table51", "write_threshold_sweep"]
 
 #: Table 5.1's objects: the thesis's name -> the library kind. The press is the one the
 #: thesis describes, seen by the Kinect only at its bottom (docs/decisions.md entry 31);
@@ -186,6 +188,140 @@ def report(summary: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+#: The bins of :func:`handle_breakdown` [deg]: the angle between where the object's handle
+#: points and the direction from the object to the robot's shoulder, 0 = at the robot.
+HANDLE_BINS = (0.0, 45.0, 90.0, 135.0, 180.0)
+
+
+def handle_direction(kind: str) -> np.ndarray | None:
+    """The object-frame x-y unit vector from the object's vertical axis to the centre of
+    its part named "handle" (None for an object without one, or a handle on the axis)."""
+    if kind not in LIBRARY:
+        raise ValueError(f"kind must be one of {sorted(LIBRARY)}, got {kind!r}")
+    parts = [p for p in LIBRARY[kind]().parts if p.name == "handle"]
+    if not parts:
+        return None
+    c = np.asarray(parts[0].vertices, float)[:, :2].mean(axis=0)
+    n = float(np.linalg.norm(c))
+    return c / n if n > 1e-9 else None
+
+
+def handle_angle(row: dict, shoulder=None) -> float | None:
+    """Where a trial's handle pointed [deg, 0-180]: the angle between the handle's
+    direction (:func:`handle_direction` turned by the row's ``yaw_deg``) and the direction
+    from the object's centre (the row's ``x``, ``y``) to the robot's ``shoulder`` (x-y;
+    the scene's default shoulder when omitted). 0: the handle points at the robot, 180:
+    away from it. None for an object without a handle."""
+    h = handle_direction(row["object"])
+    if h is None:
+        return None
+    yaw = np.radians(float(row["yaw_deg"]))
+    c, s = np.cos(yaw), np.sin(yaw)
+    world = np.array([c * h[0] - s * h[1], s * h[0] + c * h[1]])
+    sh = np.asarray(Scene().shoulder if shoulder is None else shoulder, float)[:2]
+    to_robot = sh - np.array([float(row["x"]), float(row["y"])])
+    to_robot /= np.linalg.norm(to_robot)
+    return float(np.degrees(np.arccos(np.clip(world @ to_robot, -1.0, 1.0))))
+
+
+def handle_breakdown(rows: list[dict], bins=HANDLE_BINS) -> list[dict]:
+    """Success by where the handle pointed (:func:`handle_angle`), per object with a handle
+    and condition (rows of the s_t sweep left out): ``object``, ``condition``, ``bin``
+    (lo, hi) [deg], ``trials``, ``successes``, ``rate`` and its Wilson 95 % interval.
+
+    The press's failures are not spread evenly over its yaw: a handle toward the robot
+    stands between the hand and the glass for every grasp within the arm's reach
+    (docs/framework.md, "Where the handle points")."""
+    edges = np.asarray(bins, float)
+    if edges.ndim != 1 or len(edges) < 2 or not np.all(np.diff(edges) > 0):
+        raise ValueError(f"bins must be increasing edges [deg], got {bins!r}")
+    cells: dict[tuple, list] = {}
+    for r in rows:
+        if r.get("threshold") or r["object"] not in LIBRARY:
+            continue
+        a = handle_angle(r)
+        if a is None:
+            continue
+        k = min(int(np.searchsorted(edges, a, side="right")) - 1, len(edges) - 2)
+        if k < 0:
+            continue
+        cells.setdefault((r["object"], r["condition"], k), []).append(r.get("success") == "true")
+    out = []
+    for (obj, cond, k), ok in sorted(cells.items(), key=lambda kv: (kv[0][0], _condition_rank(kv[0][1]), kv[0][2])):
+        lo, hi = wilson_interval(sum(ok), len(ok))
+        out.append({"object": obj, "condition": cond, "bin": (float(edges[k]), float(edges[k + 1])),
+                    "trials": len(ok), "successes": int(sum(ok)), "rate": sum(ok) / len(ok),
+                    "wilson_low": lo, "wilson_high": hi})
+    return out
+
+
+def _condition_rank(cond: str) -> int:
+    return CONDITIONS.index(cond) if cond in CONDITIONS else len(CONDITIONS)
+
+
+def handle_report(breakdown: list[dict]) -> str:
+    """Markdown table of :func:`handle_breakdown`: one row per object and condition, one
+    column per bin that holds trials ("" when there is no object with a handle)."""
+    if not breakdown:
+        return ""
+    bins = sorted({b["bin"] for b in breakdown})
+    head = " | ".join(f"handle {lo:.0f}-{hi:.0f} deg" for lo, hi in bins)
+    lines = ["Success by where the handle pointed: the angle between the handle and the direction to the "
+             "robot's shoulder (0 deg: at the robot).", "",
+             f"| object | condition | {head} |", "|---|---|" + "---|" * len(bins)]
+    keys = []
+    for b in breakdown:
+        if (b["object"], b["condition"]) not in keys:
+            keys.append((b["object"], b["condition"]))
+    for obj, cond in keys:
+        cells = []
+        for bn in bins:
+            b = next((b for b in breakdown if (b["object"], b["condition"], b["bin"]) == (obj, cond, bn)), None)
+            cells.append("" if b is None else f"{b['successes']}/{b['trials']} {100 * b['rate']:.0f} % "
+                                              f"[{100 * b['wilson_low']:.0f}, {100 * b['wilson_high']:.0f}]")
+        lines.append(f"| {obj} | {cond} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def plot_handle_breakdown(breakdown: list[dict], path) -> bool:
+    """Success rate against where the handle pointed, one panel per object with a handle,
+    a bar per condition in each bin with its Wilson 95 % interval. Written to ``path``;
+    False (nothing written) when ``breakdown`` is empty."""
+    if not breakdown:
+        return False
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    objects = sorted({b["object"] for b in breakdown})
+    bins = sorted({b["bin"] for b in breakdown})
+    conds = sorted({b["condition"] for b in breakdown}, key=_condition_rank)
+    fig, axes = plt.subplots(1, len(objects), figsize=(6 * len(objects), 4), squeeze=False)
+    width = 0.8 / len(conds)
+    for ax, obj in zip(axes[0], objects):
+        for j, cond in enumerate(conds):
+            for i, bn in enumerate(bins):
+                b = next((b for b in breakdown if (b["object"], b["condition"], b["bin"]) == (obj, cond, bn)), None)
+                if b is None:
+                    continue
+                x = i + (j - (len(conds) - 1) / 2) * width
+                ax.bar(x, 100 * b["rate"], width, color=f"C{_condition_rank(cond)}", label=cond if i == 0 else None)
+                ax.errorbar(x, 100 * b["rate"], yerr=[[max(0.0, 100 * (b["rate"] - b["wilson_low"]))],
+                                                      [max(0.0, 100 * (b["wilson_high"] - b["rate"]))]],
+                            color="k", capsize=2)
+        ax.set_xticks(range(len(bins)), [f"{lo:.0f}-{hi:.0f}" for lo, hi in bins])
+        ax.set_xlabel("handle's angle from the direction to the robot [deg] (0: at the robot)")
+        ax.set_ylabel("success [%] (Wilson 95 %)")
+        ax.set_ylim(0, 105)
+        ax.set_title(obj)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return True
+
+
 def plot_table51(rows: list[dict], path) -> None:
     """The figure of a Table 5.1 run: success rate per object and condition with its Wilson
     95 % interval (the thesis's framework rate marked), and the distribution of probes
@@ -249,10 +385,12 @@ def write_table51(output, trials: int = 10, scheduler: str | None = None, worker
     rows = run_table51(out / f"{stem}.csv", trials, scheduler, workers, preset=preset, seed=seed,
                        pretouch_spread=pretouch_spread)
     summary = summarize(rows)
+    handle = handle_breakdown(rows)
     atomic_write_text(out / f"{stem}.json", json.dumps(summary, indent=2) + "\n")
-    text = report(summary)
+    text = report(summary) + ("\n" + handle_report(handle) if handle else "")
     atomic_write_text(out / f"{stem}.md", text)
     plot_table51(rows, out / f"{stem}.png")
+    plot_handle_breakdown(handle, out / f"{stem}_handle.png")
     return text
 
 
