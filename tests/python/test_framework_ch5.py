@@ -112,6 +112,8 @@ def test_handle_breakdown_bins_counts_and_reports(tmp_path):
 
     rows = [r(10, True), r(20, False), r(40, True), r(170, True), r(100, False),
             r(10, True, threshold="0.9"),  # the s_t sweep's rows are left out
+            {"object": "glass_press", "condition": "framework", "error": "RuntimeError: boom"},  # no placement
+            r(10, True, yaw_deg=""),
             {"object": "juice_bottle", "condition": "framework", "x": "0", "y": "0", "yaw_deg": "0", "success": "true"}]
     b = ch5.handle_breakdown(rows)
     cells = {x["bin"]: (x["successes"], x["trials"]) for x in b}

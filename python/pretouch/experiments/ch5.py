@@ -226,8 +226,9 @@ def handle_angle(row: dict, shoulder=None) -> float | None:
 
 def handle_breakdown(rows: list[dict], bins=HANDLE_BINS) -> list[dict]:
     """Success by where the handle pointed (:func:`handle_angle`), per object with a handle
-    and condition (rows of the s_t sweep left out): ``object``, ``condition``, ``bin``
-    (lo, hi) [deg], ``trials``, ``successes``, ``rate`` and its Wilson 95 % interval.
+    and condition (rows of the s_t sweep left out, and rows without a placement: a trial
+    that raised records only its ``error``): ``object``, ``condition``, ``bin`` (lo, hi)
+    [deg], ``trials``, ``successes``, ``rate`` and its Wilson 95 % interval.
 
     The press's failures are not spread evenly over its yaw: a handle toward the robot
     stands between the hand and the glass for every grasp within the arm's reach
@@ -237,7 +238,7 @@ def handle_breakdown(rows: list[dict], bins=HANDLE_BINS) -> list[dict]:
         raise ValueError(f"bins must be increasing edges [deg], got {bins!r}")
     cells: dict[tuple, list] = {}
     for r in rows:
-        if r.get("threshold") or r["object"] not in LIBRARY:
+        if r.get("threshold") or r.get("object") not in LIBRARY or not _has_placement(r):
             continue
         a = handle_angle(r)
         if a is None:
@@ -253,6 +254,13 @@ def handle_breakdown(rows: list[dict], bins=HANDLE_BINS) -> list[dict]:
                     "trials": len(ok), "successes": int(sum(ok)), "rate": sum(ok) / len(ok),
                     "wilson_low": lo, "wilson_high": hi})
     return out
+
+
+def _has_placement(row: dict) -> bool:
+    try:
+        return all(np.isfinite(float(row[k])) for k in ("x", "y", "yaw_deg"))
+    except (KeyError, TypeError, ValueError):
+        return False
 
 
 def _condition_rank(cond: str) -> int:
