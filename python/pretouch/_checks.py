@@ -66,6 +66,28 @@ def seed(name: str, value, maximum: int = MAX_SEED) -> int:
     return value
 
 
+def pose(name: str, value) -> np.ndarray:
+    """Return ``value`` as a finite (4, 4) float64 pose, or raise ValueError naming ``name``."""
+    try:
+        array = real_array(name, value)
+    except ValueError:
+        raise ValueError(f"{name} must be a finite (4, 4) pose, got {value!r}") from None
+    if array.shape != (4, 4):
+        raise ValueError(f"{name} must be a finite (4, 4) pose, got shape {array.shape}")
+    return array
+
+
+def point(name: str, value, n: int = 3) -> np.ndarray:
+    """Return ``value`` as a finite (n,) float64 vector, or raise ValueError naming ``name``."""
+    try:
+        array = real_array(name, value)
+    except ValueError:
+        raise ValueError(f"{name} must be a finite ({n},) vector, got {value!r}") from None
+    if array.shape != (n,):
+        raise ValueError(f"{name} must be a finite ({n},) vector, got shape {array.shape}")
+    return array
+
+
 def real_array(name: str, value, ndim: int | None = None, allow_empty: bool = False,
                finite: bool = True) -> np.ndarray:
     """Return ``value`` as a C-contiguous float64 array after checking dtype and shape."""

@@ -31,7 +31,7 @@ import numpy as np
 
 from ._core import grasping as _g
 from ._core import world as _w
-from . import _params
+from . import _checks, _params
 
 BoxParams = _g.BoxParams
 PlannerParams = _g.PlannerParams
@@ -218,10 +218,13 @@ def straddle_probe(wrist, contact: FingerContact, other: FingerContact, params: 
     from ._core import world as _world
 
     params = params or StabilityParams()
-    if not (np.isfinite(clearance) and clearance >= 0):
-        raise ValueError(f"clearance must be >= 0 m, got {clearance!r}")
-    w = np.asarray(wrist, float)
+    clearance = _checks.non_negative_float("clearance", clearance)
+    w = _checks.pose("wrist", wrist)
+    _contact_arg("contact", contact)
+    _contact_arg("other", other)
     r = w[:3, :3]
+    if not np.linalg.norm(r[:, 1]) > 0:
+        raise ValueError("wrist must have a non-zero closing axis (its y column)")
     y = r[:, 1] / np.linalg.norm(r[:, 1])
     direction = -y if contact.left else y  # the probing finger's closing direction
     opening = float(_world.Gripper().max_opening)
@@ -268,9 +271,10 @@ def tip_pipe_wrist(pipe_point, approach, opening: float, rolled: bool = False,
         raise ValueError(f"tip_inset must be in (0, finger_thickness) m, got {tip_inset!r}")
     if not (isinstance(opening, (int, float, np.floating)) and 0 < opening <= gripper.max_opening):
         raise ValueError(f"opening must be in (0, max_opening] m, got {opening!r}")
-    if np.shape(approach) != (3,):
-        raise ValueError(f"approach must be a horizontal unit vector (3,), got {approach!r}")
-    ax, ay, az = approach
+    try:
+        ax, ay, az = _checks.point("approach", approach)
+    except ValueError:
+        raise ValueError(f"approach must be a horizontal unit vector (3,), got {approach!r}") from None
     if not (abs(az) < 1e-9 and abs(np.hypot(ax, ay) - 1.0) < 1e-9):
         raise ValueError(f"approach must be a horizontal unit vector (3,), got {approach!r}")
     # No np.cross (tip_probe asks this for every unstable contact of every candidate): with
@@ -280,7 +284,7 @@ def tip_pipe_wrist(pipe_point, approach, opening: float, rolled: bool = False,
     pipe_local = np.array([gripper.finger_x_max, 0.5 * opening + inset, 0.0])
     out = np.eye(4)
     out[:3, :3] = r
-    out[:3, 3] = np.asarray(pipe_point, float) - r @ pipe_local
+    out[:3, 3] = _checks.point("pipe_point", pipe_point) - r @ pipe_local
     return out
 
 
@@ -311,6 +315,7 @@ def tip_probe(contact: FingerContact, params: StabilityParams | None = None, rol
     from .world.gripper import _GRIPPER as gripper
 
     params = params or StabilityParams()
+    _contact_arg("contact", contact)
     dx, dy, _ = contact.direction
     d = np.array([dx, dy, 0.0])
     n = np.linalg.norm(d)
@@ -323,8 +328,19 @@ def tip_probe(contact: FingerContact, params: StabilityParams | None = None, rol
     return wrist, opening, backoff
 
 
+def _contact_arg(name: str, contact) -> None:
+    """A contact area as the probes read it (a :class:`FingerContact`, or anything with its
+    ``left``, finite (3,) ``centroid`` and ``direction``): else a ValueError naming it."""
+    if not all(hasattr(contact, a) for a in ("left", "centroid", "direction")):
+        raise ValueError(f"{name} must be a FingerContact (left, centroid, direction), got {contact!r}")
+    _checks.point(f"{name}.centroid", contact.centroid)
+    _checks.point(f"{name}.direction", contact.direction)
+
+
 def features_array(plan: PlanResult) -> np.ndarray:
     """(len(plan.grasps), 9) array of the features, columns :data:`FEATURE_NAMES`."""
+    if not hasattr(plan, "grasps"):
+        raise ValueError(f"plan must be a PlanResult, got {plan!r}")
     return np.array([g.features.as_list() for g in plan.grasps], dtype=float).reshape(-1, len(FEATURE_NAMES))
 
 

@@ -137,6 +137,29 @@ TEST(GraspingPlanner, BadInputAndNoCandidates) {
   EXPECT_TRUE(plan_grasps(Eigen::Matrix3Xd::Zero(3, 1)).grasps.empty());
 }
 
+// Hostile clouds and steps end in an InputError instead of a sweep that never ends: at
+// 1e300 a side step does not move the pose, and a 200 m cloud or a 1 nm step asks for
+// billions of poses (before the bound, the first hung; the others ran for hours).
+TEST(GraspingPlanner, HostileCloudsAndStepsAreRefusedNotSwept) {
+  const Eigen::Matrix3Xd box = box_cloud(0.1, 0.05, 0.1, 0, {0.6, 0, 0.75});
+  EXPECT_THROW(plan_grasps(Eigen::Matrix3Xd::Constant(3, 10, 1e300)), pretouch::InputError);
+  Eigen::Matrix3Xd far = box;
+  far.row(0).array() += 2e4;
+  EXPECT_THROW(plan_grasps(far), pretouch::InputError);
+  Eigen::Matrix3Xd wide = box;
+  wide.row(0) *= 2000.0;  // 200 m long: the box's outlier trim keeps it (one far point it drops)
+  EXPECT_THROW(plan_grasps(wide), pretouch::InputError);
+  for (double PlannerParams::*step : {&PlannerParams::side_step, &PlannerParams::palm_step}) {
+    PlannerParams fine;
+    fine.*step = 1e-9;
+    EXPECT_THROW(plan_grasps(box, Eigen::VectorXd(), fine), pretouch::InputError);
+  }
+  // A 10 m cloud is still planned (no candidate fits it, and it ends).
+  Eigen::Matrix3Xd ten = box;
+  ten.row(0) *= 100.0;
+  EXPECT_NO_THROW(plan_grasps(ten));
+}
+
 TEST(GraspingPlanner, TableCollisionsStopTheDepthSearch) {
   // A brick 3 cm tall: overhead grasps pushed in until the fingers would enter the table.
   const Eigen::Matrix3Xd p = box_cloud(0.07, 0.035, 0.03, 0.2, {0.6, 0.0, 0.75});

@@ -132,4 +132,7 @@ TEST(GraspingStability, SmallCloudAndBadInput) {
   StabilityParams bad;
   bad.k = 0;
   EXPECT_THROW(ContactStability(pts, probs, bad), pretouch::InputError);
+  // Beyond float32 PCL's tree dropped every point and the finger's stability was a silent NaN.
+  EXPECT_THROW(ContactStability(Eigen::Matrix3Xd::Constant(3, 3, 1e300), probs), pretouch::InputError);
+  EXPECT_THROW(ContactStability(Eigen::Matrix3Xd::Constant(3, 3, 2e4), probs), pretouch::InputError);
 }

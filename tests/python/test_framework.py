@@ -177,6 +177,20 @@ def test_bad_parameters_raise_by_name():
         FrameworkParams.preset("draft")
 
 
+@pytest.mark.parametrize("field", ["map", "planner", "stability", "segmentation", "shadows", "object_margin",
+                                   "merge_radius"])
+@pytest.mark.parametrize("value", ["x", None, [1, 2], float("nan"), -1, True])
+def test_a_wrong_type_or_value_in_a_field_is_a_value_error_naming_it(field, value):
+    """Hostile values (a string, None, a list, NaN, a negative number, a bool) in the
+    nested parameter sets and the two lengths: before, an AttributeError, a TypeError or
+    numpy's "truth value of an array is ambiguous", or, for the segmentation and shadow
+    parameters, a TypeError inside the trial."""
+    with pytest.raises(ValueError, match=f"^{field} must be"):
+        replace(FrameworkParams(), **{field: value}).validate()
+    with pytest.raises(ValueError, match=f"^{field} must be"):
+        run_framework(ScriptedRobot(SCENE), replace(FrameworkParams(), **{field: value}))
+
+
 def test_presets_hold_the_text_and_deployed_values():
     t, d = FrameworkParams.preset("thesis"), FrameworkParams.preset("deployed")
     assert (t.stability.k, t.stability.threshold, t.probe_all_unstable) == (40, 0.7, True)

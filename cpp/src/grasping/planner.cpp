@@ -4,12 +4,19 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <sstream>
 #include <utility>
 #include <vector>
 
 #include "pretouch/common/check.hpp"
 
 namespace pretouch::grasping {
+namespace {
+// A bound that keeps a plan finite on hostile input (with require_cloud_coordinate): the
+// depth searches of one sweep, whose count grows with the box over side_step times its
+// depth over palm_step (a 1 m object with the defaults: about 1e4; a 10 m cloud: 1e6).
+constexpr double kMaxPoses = 1e7;
+}  // namespace
 
 const char* to_string(Family family) {
   switch (family) {
@@ -287,6 +294,15 @@ PlanResult plan_grasps(const Eigen::Matrix3Xd& points, const Eigen::VectorXd& we
   result.box = find_object_box(points, weights, p.box);
   const ObjectBox& box = result.box;
   const Eigen::Vector3d& dims = box.dims;
+  // find_object_box has checked the points are finite.
+  require_cloud_coordinate("points", points.size() ? points.cwiseAbs().maxCoeff() : 0.0);
+  const double sweep = (dims.maxCoeff() / p.side_step + 1.0) * ((0.5 * dims.maxCoeff() + p.depth_margin) / p.palm_step + 1.0);
+  if (sweep > kMaxPoses) {
+    std::ostringstream why;
+    why << "an object box (longest side " << dims.maxCoeff() << " m) that side_step " << p.side_step
+        << " m and palm_step " << p.palm_step << " m sweep in at most 1e7 poses";
+    fail_argument("points", why.str().c_str(), sweep);
+  }
   Search search(p, box, weights.size() > 0);
 
   // Which box axes fit in the hand; only half credit for the longer of two fitting axes

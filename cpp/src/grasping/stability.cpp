@@ -33,6 +33,7 @@ ContactStability::ContactStability(const Eigen::Matrix3Xd& points, const Eigen::
   params_.validate();
   if (points_.cols() == 0) throw InputError("points must be non-empty, got 0 points");
   if (!points_.allFinite()) throw InputError("points must be finite");
+  require_cloud_coordinate("points", points_.cwiseAbs().maxCoeff());
   if (probabilities_.size() != points_.cols())
     throw InputError("probabilities must have one value per point (" + std::to_string(points_.cols()) + "), got " +
                      std::to_string(probabilities_.size()));

@@ -109,6 +109,8 @@ def table51_tasks(trials: int, objects=tuple(OBJECTS.values()), conditions=CONDI
     """Every (config, seed): the same ``trials`` seeds (scenes) for every condition.
     ``pretouch_spread`` and ``threshold`` (None: the preset's) go into the config only when
     given, so the preset's tasks keep their ids."""
+    trials = _checks.positive_int("trials", trials)
+    seed = _checks.seed("seed", seed)
     extra = {} if pretouch_spread is None else {"pretouch_spread": pretouch_spread}
     if threshold is not None:
         extra["threshold"] = float(threshold)

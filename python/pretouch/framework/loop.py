@@ -21,12 +21,13 @@ can end is a named ``termination`` in the :class:`~pretouch.framework.trace.Trac
 
 from __future__ import annotations
 
+import numbers
 import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .. import grasping
+from .. import _checks, grasping
 from ..mapping import MapParams
 from ..mapping.pipeline import build_map
 from ..mapping.probe import insert_probe
@@ -197,6 +198,13 @@ class FrameworkParams:
 
     def validate(self) -> "FrameworkParams":
         """Raises ValueError naming the first bad field; returns self."""
+        # The nested parameter sets first: a wrong type would otherwise surface as an
+        # AttributeError here, or a TypeError inside the first trial.
+        for name, cls in (("map", MapParams), ("planner", grasping.PlannerParams),
+                          ("stability", grasping.StabilityParams), ("segmentation", TabletopParams),
+                          ("shadows", ShadowParams)):
+            if not isinstance(getattr(self, name), cls):
+                raise ValueError(f"{name} must be a {cls.__name__}, got {getattr(self, name)!r}")
         if isinstance(self.probe_budget, bool) or not isinstance(self.probe_budget, (int, np.integer)) \
                 or self.probe_budget < 0:
             raise ValueError(f"probe_budget must be an integer >= 0, got {self.probe_budget!r}")
@@ -228,10 +236,10 @@ class FrameworkParams:
             raise ValueError(f"plan_on_points_when_empty must be a bool, got {self.plan_on_points_when_empty!r}")
         if self.cloud not in ("map", "kinect"):
             raise ValueError(f"cloud must be 'map' or 'kinect', got {self.cloud!r}")
-        if not (np.isfinite(self.object_margin) and 0 <= self.object_margin <= 0.5):
-            raise ValueError(f"object_margin must be in [0, 0.5] m, got {self.object_margin!r}")
-        if not (np.isfinite(self.merge_radius) and 0 <= self.merge_radius <= 1.0):
-            raise ValueError(f"merge_radius must be in [0, 1] m, got {self.merge_radius!r}")
+        for name, hi in (("object_margin", 0.5), ("merge_radius", 1.0)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, numbers.Real) or not (np.isfinite(v) and 0 <= v <= hi):
+                raise ValueError(f"{name} must be in [0, {hi:g}] m, got {v!r}")
         if self.target_point is not None and not (
                 np.shape(self.target_point) == (2,) and np.all(np.isfinite(np.asarray(self.target_point, float)))):
             raise ValueError(f"target_point must be None or a finite (x, y) [m], got {self.target_point!r}")
@@ -606,10 +614,12 @@ def flipped_probe_wrist(wrist, pad_centre) -> np.ndarray:
     y) through the pad centre: the pad and its direction stay, the wrist and palm go to the
     other side (z down). Where the upright hand's wrist is beyond the arm's reach (it
     lies on the far side of the object), the rolled one is nearer the shoulder."""
-    w = np.asarray(wrist, float)
+    w = _checks.pose("wrist", wrist)
+    if not np.linalg.norm(w[:3, 1]) > 0:
+        raise ValueError("wrist must have a non-zero probing direction (its y column)")
     a = w[:3, 1] / np.linalg.norm(w[:3, 1])
     r = 2.0 * np.outer(a, a) - np.eye(3)
-    p = np.asarray(pad_centre, float)
+    p = _checks.point("pad_centre", pad_centre)
     out = np.eye(4)
     out[:3, :3] = r @ w[:3, :3]
     out[:3, 3] = p + r @ (w[:3, 3] - p)

@@ -14,6 +14,7 @@ the seashell node and a grasp action. :class:`SimulatedRobot` implements them on
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Protocol, runtime_checkable
@@ -22,7 +23,7 @@ import numpy as np
 
 from .. import _checks
 from ..mapping.probe import ProbeReadings, probe_readings
-from ..world import KinectCamera, ReactiveParams, SeashellSensor, approach, grasp as world_grasp, move_to, \
+from ..world import KinectCamera, ReactiveParams, Scene, SeashellSensor, approach, grasp as world_grasp, move_to, \
     reactive_grasp
 from ..world.gripper import GripperParams
 from ..world.sensors import SEASHELL_MOUNTS, SENSING_RANGE, PipeAudioModel
@@ -213,8 +214,13 @@ class SimulatedRobot:
     def __init__(self, scene, target: int = 0, seed: int = 0, camera: KinectCamera | None = None,
                  sensor: str = "thesis", probe_length: float = 0.1, sensor_model=None,
                  sensing_range: float | None = SENSING_RANGE, seashell_mount: str = "tip") -> None:
-        if not 0 <= int(target) < len(scene.objects):
+        if not isinstance(scene, Scene):
+            raise ValueError(f"scene must be a pretouch.world.Scene, got {type(scene).__name__}")
+        if isinstance(target, bool) or not isinstance(target, numbers.Integral) \
+                or not 0 <= int(target) < len(scene.objects):
             raise ValueError(f"target must index scene.objects (0..{len(scene.objects) - 1}), got {target!r}")
+        if camera is not None and not isinstance(camera, KinectCamera):
+            raise ValueError(f"camera must be None or a KinectCamera, got {type(camera).__name__}")
         if sensor not in ("thesis", "deployed"):
             raise ValueError(f"sensor must be 'thesis' or 'deployed', got {sensor!r}")
         if seashell_mount not in SEASHELL_MOUNTS:

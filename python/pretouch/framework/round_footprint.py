@@ -16,8 +16,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numbers
+
 import numpy as np
 
+from .. import _checks
 from ..world import Gripper
 
 __all__ = ["RoundFootprint", "RoundSideGrasp", "fit_round_footprint", "round_side_grasps"]
@@ -99,8 +102,11 @@ def fit_round_footprint(points, tolerance: float = 0.004, min_inliers: float = 0
         None with fewer than 10 points, no circle of a radius in range, fewer inliers than
         ``min_inliers``, or an inlier rms above ``tolerance``.
     """
-    p = np.asarray(points, float)
-    if p.ndim != 2 or p.shape[1] not in (2, 3) or not np.all(np.isfinite(p)):
+    try:
+        p = _checks.real_array("points", points, ndim=2, allow_empty=True)
+    except ValueError:
+        raise ValueError(f"points must be a finite (N, 2) or (N, 3) array, got {points!r}") from None
+    if p.shape[1] not in (2, 3):
         raise ValueError(f"points must be a finite (N, 2) or (N, 3) array, got shape {p.shape}")
     if not (np.isfinite(tolerance) and tolerance > 0):
         raise ValueError(f"tolerance must be > 0 m, got {tolerance!r}")
@@ -111,6 +117,7 @@ def fit_round_footprint(points, tolerance: float = 0.004, min_inliers: float = 0
         raise ValueError(f"radius_range must be 0 < lo < hi [m], got {radius_range!r}")
     if isinstance(iterations, bool) or not isinstance(iterations, (int, np.integer)) or iterations < 1:
         raise ValueError(f"iterations must be an integer >= 1, got {iterations!r}")
+    seed = _checks.seed("seed", seed)
     xy = p[:, :2]
     n = len(xy)
     if n < 10:
@@ -170,7 +177,7 @@ def round_side_grasps(footprint: RoundFootprint, table_height: float, top: float
         Height by height, approach directions counter-clockwise from world +x.
     """
     for name, v in (("table_height", table_height), ("top", top)):
-        if not np.isfinite(v):
+        if isinstance(v, bool) or not isinstance(v, numbers.Real) or not np.isfinite(v):
             raise ValueError(f"{name} must be finite [m], got {v!r}")
     if not (np.all(np.isfinite(footprint.centre)) and np.isfinite(footprint.radius) and footprint.radius > 0):
         raise ValueError(f"footprint must have a finite centre and a radius > 0 m, got {footprint!r}")

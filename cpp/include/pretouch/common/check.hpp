@@ -36,4 +36,17 @@ inline void require_non_negative(const char* name, double value) {
   if (!(std::isfinite(value) && value >= 0.0)) fail_argument(name, "finite and >= 0", value);
 }
 
+/// The largest coordinate magnitude [m] of an object cloud the grasping core accepts.
+/// Beyond it a millimetre step no longer moves a double exactly (at 1e300 it does not
+/// move it at all, and a sweep never ends), and the float32 of PCL's k-d tree loses the
+/// millimetres (past 3.4e38 it is inf, and the tree drops the point).
+inline constexpr double kMaxCloudCoordinate = 1e4;
+
+/// Requires |value| <= kMaxCloudCoordinate for the largest coordinate magnitude `value`
+/// of the cloud `name`.
+inline void require_cloud_coordinate(const char* name, double value) {
+  if (!(value <= kMaxCloudCoordinate))
+    fail_argument(name, "within 1e4 m of the origin (an object cloud in metres)", value);
+}
+
 }  // namespace pretouch
