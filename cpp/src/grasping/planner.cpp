@@ -296,7 +296,8 @@ PlanResult plan_grasps(const Eigen::Matrix3Xd& points, const Eigen::VectorXd& we
   const Eigen::Vector3d& dims = box.dims;
   // find_object_box has checked the points are finite.
   require_cloud_coordinate("points", points.size() ? points.cwiseAbs().maxCoeff() : 0.0);
-  const double sweep = (dims.maxCoeff() / p.side_step + 1.0) * ((0.5 * dims.maxCoeff() + p.depth_margin) / p.palm_step + 1.0);
+  const double sweep =
+      (dims.maxCoeff() / p.side_step + 1.0) * ((0.5 * dims.maxCoeff() + p.depth_margin) / p.palm_step + 1.0);
   if (sweep > kMaxPoses) {
     std::ostringstream why;
     why << "an object box (longest side " << dims.maxCoeff() << " m) that side_step " << p.side_step

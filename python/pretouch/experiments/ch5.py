@@ -233,7 +233,7 @@ def handle_breakdown(rows: list[dict], bins=HANDLE_BINS) -> list[dict]:
     [deg], ``trials``, ``successes``, ``rate`` and its Wilson 95 % interval.
 
     The press's failures are not spread evenly over its yaw: a handle toward the robot
-    stands between the hand and the glass for every grasp within the arm's reach
+    stands between the hand and the glass for most grasps within the arm's reach
     (docs/framework.md, "Where the handle points")."""
     edges = np.asarray(bins, float)
     if edges.ndim != 1 or len(edges) < 2 or not np.all(np.diff(edges) > 0):
