@@ -79,6 +79,12 @@ def pose(name: str, value) -> np.ndarray:
 
 def point(name: str, value, n: int = 3) -> np.ndarray:
     """Return ``value`` as a finite (n,) float64 vector, or raise ValueError naming ``name``."""
+    # The probes' poses check a point per candidate contact: a float64 vector of the right
+    # shape needs only the finiteness test (real_array would return it unchanged too).
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (n,) and value.flags.c_contiguous:
+        if all(math.isfinite(v) for v in value.tolist()):
+            return value
+        raise ValueError(f"{name} must be a finite ({n},) vector, got {value!r}")
     try:
         array = real_array(name, value)
     except ValueError:

@@ -215,8 +215,6 @@ def straddle_probe(wrist, contact: FingerContact, other: FingerContact, params: 
         backoff (the hand cannot start outside the contact area).
     """
     from .world.gripper import FINGERTIP_X
-    from ._core import world as _world
-
     params = params or StabilityParams()
     clearance = _checks.non_negative_float("clearance", clearance)
     w = _checks.pose("wrist", wrist)
@@ -227,7 +225,7 @@ def straddle_probe(wrist, contact: FingerContact, other: FingerContact, params: 
         raise ValueError("wrist must have a non-zero closing axis (its y column)")
     y = r[:, 1] / np.linalg.norm(r[:, 1])
     direction = -y if contact.left else y  # the probing finger's closing direction
-    opening = float(_world.Gripper().max_opening)
+    opening = float(_w.Gripper().max_opening)
     centroid = np.asarray(contact.centroid, float)
     width = float(np.dot(np.asarray(other.centroid, float) - centroid, direction))
     backoff = min(float(params.probe_backoff), opening - max(width, 0.0) - clearance)
@@ -265,18 +263,34 @@ def tip_pipe_wrist(pipe_point, approach, opening: float, rolled: bool = False,
     """
     from .world.gripper import _GRIPPER as gripper
 
+    inset = _tip_inset_arg(tip_inset)
+    if not (isinstance(opening, (int, float, np.floating)) and 0 < opening <= gripper.max_opening):
+        raise ValueError(f"opening must be in (0, max_opening] m, got {opening!r}")
+    try:
+        a = _checks.point("approach", approach)
+    except ValueError:
+        raise ValueError(f"approach must be a horizontal unit vector (3,), got {approach!r}") from None
+    if not (abs(a[2]) < 1e-9 and abs(np.hypot(a[0], a[1]) - 1.0) < 1e-9):
+        raise ValueError(f"approach must be a horizontal unit vector (3,), got {approach!r}")
+    return _tip_wrist(_checks.point("pipe_point", pipe_point), a, float(opening), bool(rolled), inset)
+
+
+def _tip_inset_arg(tip_inset) -> float:
+    """``tip_inset`` checked, the world's default for None."""
+    from .world.gripper import _GRIPPER as gripper
+
     inset = _TIP_INSET if tip_inset is None else tip_inset
     if not (isinstance(inset, (int, float, np.floating)) and np.isfinite(inset)
             and 0 < inset < gripper.finger_thickness):
         raise ValueError(f"tip_inset must be in (0, finger_thickness) m, got {tip_inset!r}")
-    if not (isinstance(opening, (int, float, np.floating)) and 0 < opening <= gripper.max_opening):
-        raise ValueError(f"opening must be in (0, max_opening] m, got {opening!r}")
-    try:
-        ax, ay, az = _checks.point("approach", approach)
-    except ValueError:
-        raise ValueError(f"approach must be a horizontal unit vector (3,), got {approach!r}") from None
-    if not (abs(az) < 1e-9 and abs(np.hypot(ax, ay) - 1.0) < 1e-9):
-        raise ValueError(f"approach must be a horizontal unit vector (3,), got {approach!r}")
+    return float(inset)
+
+
+def _tip_wrist(pipe_point: np.ndarray, approach: np.ndarray, opening: float, rolled: bool, inset: float) -> np.ndarray:
+    """:func:`tip_pipe_wrist` on checked arguments (tip_probe's, derived from a checked contact)."""
+    from .world.gripper import _GRIPPER as gripper
+
+    ax, ay = float(approach[0]), float(approach[1])
     # No np.cross (tip_probe asks this for every unstable contact of every candidate): with
     # z = (0, 0, s), z x x is (-s x_y, s x_x, 0) exactly.
     s = -1.0 if rolled else 1.0  # wrist z: up, or down (rolled)
@@ -284,7 +298,7 @@ def tip_pipe_wrist(pipe_point, approach, opening: float, rolled: bool = False,
     pipe_local = np.array([gripper.finger_x_max, 0.5 * opening + inset, 0.0])
     out = np.eye(4)
     out[:3, :3] = r
-    out[:3, 3] = _checks.point("pipe_point", pipe_point) - r @ pipe_local
+    out[:3, 3] = pipe_point - r @ pipe_local
     return out
 
 
@@ -316,6 +330,7 @@ def tip_probe(contact: FingerContact, params: StabilityParams | None = None, rol
 
     params = params or StabilityParams()
     _contact_arg("contact", contact)
+    inset = _tip_inset_arg(tip_inset)
     dx, dy, _ = contact.direction
     d = np.array([dx, dy, 0.0])
     n = np.linalg.norm(d)
@@ -324,7 +339,7 @@ def tip_probe(contact: FingerContact, params: StabilityParams | None = None, rol
     x = d / n  # wrist x, level
     opening = float(gripper.max_opening)
     backoff = float(params.probe_backoff)
-    wrist = tip_pipe_wrist(np.asarray(contact.centroid, float) - backoff * x, x, opening, rolled, tip_inset)
+    wrist = _tip_wrist(np.asarray(contact.centroid, float) - backoff * x, x, opening, bool(rolled), inset)
     return wrist, opening, backoff
 
 

@@ -112,3 +112,26 @@ def test_table51_tasks_name_bad_trial_counts_and_seeds(value):
     if not (isinstance(value, int) and value == 0):  # seed 0 is the default
         with pytest.raises(ValueError, match="^seed must"):
             ch5.table51_tasks(2, seed=value)
+
+
+@pytest.mark.parametrize("value", ["abc", None, object(), True])
+def test_the_round_footprint_names_its_scalar_options(value):
+    for name in ("tolerance", "min_inliers", "radius_range"):
+        with pytest.raises(ValueError, match=f"^{name} must be"):
+            fit_round_footprint(CLOUD, **{name: value})
+    with pytest.raises(ValueError, match="^radius_range must be"):
+        fit_round_footprint(CLOUD, radius_range=(value, 0.1))
+    fp = RoundFootprint((0.5, 0.0), 0.04, 0.0, 1.0)
+    for name in ("yaw_step_deg", "palm_margin"):
+        with pytest.raises(ValueError, match=f"^{name} must be"):
+            round_side_grasps(fp, 0.75, 0.9, grasping.PlannerParams(), **{name: value})
+
+
+@pytest.mark.parametrize("value", ["ab", [np.nan, 0.0], (1.0, 2.0, 3.0), object()])
+def test_a_bad_pick_is_named(value):
+    from dataclasses import replace
+
+    from pretouch.framework import FrameworkParams
+
+    with pytest.raises(ValueError, match="^target_point must be None or a finite"):
+        replace(FrameworkParams(), target_point=value).validate()

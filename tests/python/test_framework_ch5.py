@@ -1,5 +1,6 @@
 """Table 5.1's trial function, task list and summary."""
 
+import numpy as np
 import pytest
 
 from pretouch.experiments import ch5
@@ -103,6 +104,10 @@ def test_handle_direction_and_angle_follow_the_parts_and_the_yaw():
         assert ch5.handle_angle({**row, "yaw_deg": yaw}, shoulder=(-1.0, 0.0, 1.0)) == pytest.approx(expected)
     assert ch5.handle_angle({"object": "juice_bottle", "x": 0, "y": 0, "yaw_deg": 0}) is None
     assert ch5.handle_angle({**row, "x": 0.05, "y": 0.02, "yaw_deg": _pointing(-30.0)}) == pytest.approx(30.0)
+    with pytest.raises(ValueError, match="^shoulder must"):
+        ch5.handle_angle({**row, "yaw_deg": 0.0}, shoulder=(np.nan, 0.0, 1.0))
+    with pytest.raises(ValueError, match="^row x, y must differ from the shoulder"):
+        ch5.handle_angle({**row, "yaw_deg": 0.0}, shoulder=(0.0, 0.0, 1.0))
 
 
 def test_handle_breakdown_bins_counts_and_reports(tmp_path):

@@ -22,6 +22,7 @@ and :func:`summarize` gives success rates with Wilson 95 % intervals and probe c
 from __future__ import annotations
 
 from collections import Counter
+from functools import lru_cache
 
 import numpy as np
 
@@ -200,12 +201,20 @@ def handle_direction(kind: str) -> np.ndarray | None:
     its part named "handle" (None for an object without one, or a handle on the axis)."""
     if kind not in LIBRARY:
         raise ValueError(f"kind must be one of {sorted(LIBRARY)}, got {kind!r}")
+    h = _handle_xy(kind)
+    return None if h is None else np.array(h)
+
+
+@lru_cache(maxsize=None)
+def _handle_xy(kind: str) -> tuple[float, float] | None:
+    """:func:`handle_direction` of a library kind, built once per kind (a report reads it
+    for every row)."""
     parts = [p for p in LIBRARY[kind]().parts if p.name == "handle"]
     if not parts:
         return None
     c = np.asarray(parts[0].vertices, float)[:, :2].mean(axis=0)
     n = float(np.linalg.norm(c))
-    return c / n if n > 1e-9 else None
+    return (float(c[0] / n), float(c[1] / n)) if n > 1e-9 else None
 
 
 def handle_angle(row: dict, shoulder=None) -> float | None:
@@ -220,8 +229,10 @@ def handle_angle(row: dict, shoulder=None) -> float | None:
     yaw = np.radians(float(row["yaw_deg"]))
     c, s = np.cos(yaw), np.sin(yaw)
     world = np.array([c * h[0] - s * h[1], s * h[0] + c * h[1]])
-    sh = np.asarray(Scene().shoulder if shoulder is None else shoulder, float)[:2]
+    sh = _checks.point("shoulder", Scene().shoulder if shoulder is None else shoulder)[:2]
     to_robot = sh - np.array([float(row["x"]), float(row["y"])])
+    if not np.linalg.norm(to_robot) > 0:
+        raise ValueError(f"row x, y must differ from the shoulder's x-y, got {row['x']!r}, {row['y']!r}")
     to_robot /= np.linalg.norm(to_robot)
     return float(np.degrees(np.arccos(np.clip(world @ to_robot, -1.0, 1.0))))
 
@@ -239,10 +250,11 @@ def handle_breakdown(rows: list[dict], bins=HANDLE_BINS) -> list[dict]:
     if edges.ndim != 1 or len(edges) < 2 or not np.all(np.diff(edges) > 0):
         raise ValueError(f"bins must be increasing edges [deg], got {bins!r}")
     cells: dict[tuple, list] = {}
+    shoulder = Scene().shoulder
     for r in rows:
         if r.get("threshold") or r.get("object") not in LIBRARY or not _has_placement(r):
             continue
-        a = handle_angle(r)
+        a = handle_angle(r, shoulder)
         if a is None:
             continue
         k = min(int(np.searchsorted(edges, a, side="right")) - 1, len(edges) - 2)

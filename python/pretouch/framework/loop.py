@@ -240,9 +240,7 @@ class FrameworkParams:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, numbers.Real) or not (np.isfinite(v) and 0 <= v <= hi):
                 raise ValueError(f"{name} must be in [0, {hi:g}] m, got {v!r}")
-        if self.target_point is not None and not (
-                np.shape(self.target_point) == (2,) and np.all(np.isfinite(np.asarray(self.target_point, float)))):
-            raise ValueError(f"target_point must be None or a finite (x, y) [m], got {self.target_point!r}")
+        _pick("target_point", self.target_point)
         self.map.validate()
         self.planner.validate()
         self.stability.validate()
@@ -401,12 +399,20 @@ def run_framework(robot, params: FrameworkParams | None = None, segmentation_see
     return trace
 
 
+def _pick(name: str, point):
+    """An operator's pick, None or a finite x-y [m] (``FrameworkParams.target_point``, a
+    robot's ``target_point``): returned, else a ValueError naming ``name``."""
+    if point is not None:
+        try:
+            _checks.point(name, point, n=2)
+        except ValueError:
+            raise ValueError(f"{name} must be None or a finite (x, y) [m], got {point!r}") from None
+    return point
+
+
 def _robot_target_point(robot):
     """The robot's optional ``target_point`` (x-y [m] or None), checked."""
-    point = getattr(robot, "target_point", None)
-    if point is not None and not (np.shape(point) == (2,) and np.all(np.isfinite(np.asarray(point, float)))):
-        raise ValueError(f"robot.target_point must be None or a finite (x, y) [m], got {point!r}")
-    return point
+    return _pick("robot.target_point", getattr(robot, "target_point", None))
 
 
 def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Clock) -> None:

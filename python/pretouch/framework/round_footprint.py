@@ -14,9 +14,8 @@ every approach direction and at the heights of the planner's side sweep.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numbers
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -49,6 +48,11 @@ class RoundSideGrasp:
     quality: float
     probability: float
     family: str = "round_side"
+
+
+def _real(v) -> bool:
+    """A real number (not a bool): what the fit's and the grasps' scalar arguments must be."""
+    return isinstance(v, numbers.Real) and not isinstance(v, bool)
 
 
 def _circle_through(a: np.ndarray, b: np.ndarray, c: np.ndarray):
@@ -108,13 +112,14 @@ def fit_round_footprint(points, tolerance: float = 0.004, min_inliers: float = 0
         raise ValueError(f"points must be a finite (N, 2) or (N, 3) array, got {points!r}") from None
     if p.shape[1] not in (2, 3):
         raise ValueError(f"points must be a finite (N, 2) or (N, 3) array, got shape {p.shape}")
-    if not (np.isfinite(tolerance) and tolerance > 0):
+    if not (_real(tolerance) and np.isfinite(tolerance) and tolerance > 0):
         raise ValueError(f"tolerance must be > 0 m, got {tolerance!r}")
-    if not (0 < min_inliers <= 1):
+    if not (_real(min_inliers) and 0 < min_inliers <= 1):
         raise ValueError(f"min_inliers must be in (0, 1], got {min_inliers!r}")
-    lo, hi = (float(v) for v in radius_range)
-    if not (0 < lo < hi and np.isfinite(hi)):
+    if not (np.shape(radius_range) == (2,) and all(_real(v) for v in radius_range)
+            and 0 < radius_range[0] < radius_range[1] and np.isfinite(radius_range[1])):
         raise ValueError(f"radius_range must be 0 < lo < hi [m], got {radius_range!r}")
+    lo, hi = (float(v) for v in radius_range)
     if isinstance(iterations, bool) or not isinstance(iterations, (int, np.integer)) or iterations < 1:
         raise ValueError(f"iterations must be an integer >= 1, got {iterations!r}")
     seed = _checks.seed("seed", seed)
@@ -177,13 +182,13 @@ def round_side_grasps(footprint: RoundFootprint, table_height: float, top: float
         Height by height, approach directions counter-clockwise from world +x.
     """
     for name, v in (("table_height", table_height), ("top", top)):
-        if isinstance(v, bool) or not isinstance(v, numbers.Real) or not np.isfinite(v):
+        if not (_real(v) and np.isfinite(v)):
             raise ValueError(f"{name} must be finite [m], got {v!r}")
     if not (np.all(np.isfinite(footprint.centre)) and np.isfinite(footprint.radius) and footprint.radius > 0):
         raise ValueError(f"footprint must have a finite centre and a radius > 0 m, got {footprint!r}")
-    if not (np.isfinite(yaw_step_deg) and 0 < yaw_step_deg <= 180):
+    if not (_real(yaw_step_deg) and np.isfinite(yaw_step_deg) and 0 < yaw_step_deg <= 180):
         raise ValueError(f"yaw_step_deg must be in (0, 180], got {yaw_step_deg!r}")
-    if not (np.isfinite(palm_margin) and palm_margin >= 0):
+    if not (_real(palm_margin) and np.isfinite(palm_margin) and palm_margin >= 0):
         raise ValueError(f"palm_margin must be >= 0 m, got {palm_margin!r}")
     gripper = gripper or Gripper()
     boxes = {name: (np.asarray(b, float), np.asarray(h, float))
