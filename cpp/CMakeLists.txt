@@ -44,6 +44,12 @@ target_link_libraries(pretouch_core
 # mismatched allocators. Keep Eigen's C++14 behaviour in every TU that sees Eigen.
 target_compile_definitions(pretouch_core PUBLIC EIGEN_HAS_CXX17_OVERALIGN=0)
 pretouch_set_warnings(pretouch_core)
+# Position-independent code lets every global function be interposed, so GCC calls even a
+# same-file helper (the noise generator's next(), a draw per audio sample) through the PLT
+# and never inlines it; the core is linked statically and interposes nothing.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(pretouch_core PRIVATE -fno-semantic-interposition)
+endif()
 # world: the Embree major version selects the header and API (src/world/embree_compat.hpp).
 set_source_files_properties(src/world/world.cpp PROPERTIES
   COMPILE_DEFINITIONS "PRETOUCH_EMBREE_MAJOR=${PRETOUCH_EMBREE_MAJOR}")

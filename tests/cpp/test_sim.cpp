@@ -125,6 +125,30 @@ TEST(SimCavity, RigidObjectResponseIsTheAcousticsModels) {
   }
 }
 
+TEST(SimCavity, GridResponseIsTheExactOneTo1e13) {
+  // The chain's per-block form (rotation and expm1) against cavity_response's libm form,
+  // on the chain's own grid (1024 points), over the range of distances and materials a
+  // probe meets; the peak (where |H| is largest and the denominator smallest) included.
+  for (double absorption : {0.0, 0.5}) {
+    ChainConfig c;
+    c.material.absorption = absorption;
+    const std::size_t nfft = 1024;
+    std::vector<double> f(nfft / 2 + 1);
+    for (std::size_t k = 0; k < f.size(); ++k) f[k] = static_cast<double>(k) * c.sample_rate / nfft;
+    for (double h : {5e-5, 3e-4, 1e-3, 2.5e-3, 1e-2, kInf}) {
+      const auto exact = cavity_response(c, f, h);
+      const auto fast = grid_cavity_response(c, nfft, h);
+      ASSERT_EQ(fast.size(), exact.size());
+      double worst = 0.0;
+      for (std::size_t k = 0; k < f.size(); ++k)
+        worst = std::max(worst, std::abs(fast[k] - exact[k]) / std::abs(exact[k]));
+      EXPECT_LT(worst, 1e-13) << "h " << h << " absorption " << absorption;
+      EXPECT_EQ(fast[0].imag(), 0.0);
+    }
+  }
+  EXPECT_THROW(grid_cavity_response(ChainConfig{}, 1, 1e-3), std::invalid_argument);
+}
+
 TEST(SimCavity, CalibratedSensorReadsInTheThesisBand) {
   // Thesis 3.3.1: 6-12 kHz for 0-10 mm (not fitted: what the calibrated cavity then gives).
   ChainConfig c;

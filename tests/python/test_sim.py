@@ -27,6 +27,28 @@ def test_same_seed_same_samples_other_seed_differs():
     assert not np.array_equal(a.sensing, c.sensing)
 
 
+def test_normal_draws_are_standard_normal():
+    # The ziggurat (docs/decisions.md S5) against scipy's normal: 2e6 draws, KS, the first
+    # four moments (5 sigma of each estimate), and the tails beyond the base layer's edge
+    # r = 3.654 (where the wedge and tail branches return) and beyond 4.5, within 5 sigma
+    # of their binomial counts; two seeds are independent streams.
+    from scipy import stats
+
+    from pretouch._core import sim as core_sim
+
+    n = 2_000_000
+    x = core_sim.normal(n, 11)
+    assert stats.kstest(x, "norm").pvalue > 1e-3
+    assert abs(x.mean()) < 5 / math.sqrt(n)
+    assert abs(x.var() - 1) < 5 * math.sqrt(2 / n)
+    assert abs(stats.skew(x)) < 5 * math.sqrt(6 / n)
+    assert abs(stats.kurtosis(x)) < 5 * math.sqrt(24 / n)
+    for edge in (3.6541528853610088, 4.5):
+        p = 2 * stats.norm.sf(edge)
+        assert abs(np.sum(np.abs(x) > edge) - n * p) < 5 * math.sqrt(n * p * (1 - p)), edge
+    assert abs(np.corrcoef(x[:100_000], core_sim.normal(100_000, 12))[0, 1]) < 5 / math.sqrt(100_000)
+
+
 def test_codes_are_8_bit_integers():
     rec = simulate([QuietRoom(nc=60)], 2e-3, n=20000, seed=1)
     for x in (rec.sensing, rec.reference):
@@ -44,11 +66,14 @@ def test_model_f0_rises_monotonically_and_saturates():
 
 
 def test_readings_rise_with_distance_and_saturate():
-    # 40 readings per distance with the 1.5 dB/Hz band-limited stimulus.
+    # 200 readings per distance with the 1.5 dB/Hz band-limited stimulus: a reading's sd is
+    # ~1 kHz there, so a median of 40 moved by ~200 Hz from seed to seed, as much as the
+    # margin asserted; of 200, by ~90 Hz (the 6 -> 10 mm step is 100-200 Hz, half the
+    # 1 -> 2 mm one 375-500 Hz, over five seed sets).
     stim = BandLimitedNoise(psd=1.5e-11)
     med = []
     for i, h in enumerate((1e-3, 2e-3, 3e-3, 6e-3, 10e-3)):
-        r = simulate([QuietRoom(), stim], h, n=2048 * 40, seed=10 + i).readings()
+        r = simulate([QuietRoom(), stim], h, n=2048 * 200, seed=10 + i).readings()
         med.append(np.median(r.frequency))
     assert np.all(np.diff(med) > 0)
     assert med[4] - med[3] < 0.5 * (med[1] - med[0])  # 6 -> 10 mm moves less than 1 -> 2 mm
@@ -56,11 +81,13 @@ def test_readings_rise_with_distance_and_saturate():
 
 def test_dsp_recovers_the_simulated_resonance():
     # Tolerance: within 1.5 % of the cavity's f0 (the smoothed, subtracted dB spectrum's
-    # peak sits slightly off the |H| maximum); the median of 30 readings. The stimulus
-    # stands well above the calibrated sensor's ADC floor (docs/simulator.md).
+    # peak sits slightly off the |H| maximum); the median of 200 readings (of 30, whose
+    # standard error is 0.6 % of f0, the tolerance held by the seed: up to 2 % off on
+    # others; of 200, within 0.9 % on five seed sets). The stimulus stands well above the
+    # calibrated sensor's ADC floor (docs/simulator.md).
     stim = BandLimitedNoise(psd=3e-10)
     for i, h in enumerate((2e-3, 5e-3, 9e-3)):
-        r = simulate([QuietRoom(), stim], h, n=2048 * 30, seed=20 + i).readings()
+        r = simulate([QuietRoom(), stim], h, n=2048 * 200, seed=20 + i).readings()
         f0 = SENSOR.resonance_frequency(h)
         assert abs(np.median(r.frequency) - f0) < 0.015 * f0, (h, np.median(r.frequency), f0)
 

@@ -12,10 +12,15 @@ from the first machine's recording, for the code before the speed-ups as for the
 after them. So each file is one machine's recording of the code before the speed-ups; the
 machine running the test must reproduce one of them in every trial (a quick case picks
 which). On a machine that matches none the test fails and says so: record it there from
-the code before the speed-ups (``git worktree add /tmp/rec e89a634``, build its
+the code before the speed-ups (``git worktree add /tmp/rec e89a634``, copy this tree's
+``cpp/src/sim`` and ``cpp/include/pretouch/sim`` in (the audio's draws of
+docs/decisions.md S5 came after e89a634 and change every probe), build its
 ``pretouch._core`` there, put this file of commit 8aa2b76 in its ``tests/python`` and run
 it with ``--record``, the worktree's package first on the path), then check that this
-tree's traces equal that recording, and add it as a new ``framework_traces_N.json``.
+tree's traces equal that recording, and add it as a new ``framework_traces_N.json``. The
+one recording now held is the second machine's, made that way after S5; the first
+machine's (with the earlier Box-Muller draws) could no longer be reproduced by any code
+and was removed.
 
 The press of the recording is the library's earlier one-litre model (:func:`recorded_press`,
 every part fixed); the test builds the scenes with it, so the comparison stays one of the
@@ -125,7 +130,7 @@ def test_trace_is_the_recorded_one(recorded, kind, preset, condition, seed):
 def test_fixture_covers_many_rounds():
     # The comparison is only worth something if trials replan: the bottle probes.
     recordings = _recordings()
-    assert len(recordings) >= 2
+    assert len(recordings) >= 1
     for traces in recordings.values():
         assert {_key(*c) for c in CASES} == set(traces)
         assert max(t["rounds"] for t in traces.values()) >= 5

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "pretouch/common/check.hpp"
+#include "pretouch/common/fftw_planner.hpp"
 
 namespace pretouch::sim {
 namespace {
@@ -100,10 +101,12 @@ constexpr double kPi = 3.14159265358979323846;
 
 // The acoustics model's H(f) (acoustics::cavity_transfer_function) with the material's
 // effective length and added loss computed once per distance, and the terms that depend
-// on the frequency alone (wall loss, wavenumber, (ka)^2) once per frequency grid: the
-// chain sets a new response every block of a probing motion, over ~500 bins. The same
-// operations in the same order as cavity_transfer_function, so the same values bit for
-// bit (tests/python/test_trial_speed.py compares it with acoustics.transfer_function).
+// on the frequency alone (wall loss, wavenumber, (ka)^2) once per frequency grid.
+// operator() performs the same operations in the same order as cavity_transfer_function,
+// so the same values bit for bit (tests/python/test_trial_speed.py compares it with
+// acoustics.transfer_function). fill() is the chain's per-block form on an equally spaced
+// grid (bin k at k df): the chain sets a new response every block of a probing motion over
+// ~500 bins, and four libm calls per bin were a fifth of a probe's audio.
 struct detail::CavityGrid {
   std::vector<double> wall, wavenumber, ka2;
   CavityGrid() = default;
@@ -126,6 +129,35 @@ struct detail::CavityGrid {
     const double norm = re * re + im * im;
     return {re / norm, -im / norm};
   }
+  // H at every bin of a grid whose bin k is at k df, into re_im (interleaved). cos and sin
+  // of x_k = k dx come from x_{k-1} by one rotation by dx (each adds ~1e-16 of error, so
+  // exact values every kAnchor bins bound the drift), and with E = expm1(y):
+  // cosh y = 1 + E^2 / (2 (1 + E)), sinh y = (E + E / (1 + E)) / 2, both without
+  // cancellation for y > 0 (the loss is positive).
+  void fill(double l_eff, double extra, double* re_im) const {
+    constexpr std::size_t kAnchor = 32;
+    const std::size_t n = wavenumber.size();
+    const double dx = n > 1 ? wavenumber[1] * l_eff : 0.0;
+    const double cd = std::cos(dx), sd = std::sin(dx);
+    double c = 1.0, s = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i % kAnchor == 0) {
+        const double x = wavenumber[i] * l_eff;
+        c = std::cos(x);
+        s = std::sin(x);
+      } else {
+        const double c1 = c * cd - s * sd;
+        s = s * cd + c * sd;
+        c = c1;
+      }
+      const double y = (wall[i] + ka2[i] / (4.0 * l_eff) + extra) * l_eff;
+      const double e = std::expm1(y), q = e / (1.0 + e);
+      const double re = c * (1.0 + 0.5 * e * q), im = s * (0.5 * (e + q));
+      const double norm = re * re + im * im;
+      re_im[2 * i] = re / norm;
+      re_im[2 * i + 1] = -im / norm;
+    }
+  }
 };
 
 std::vector<std::complex<double>> cavity_response(const ChainConfig& c,
@@ -139,6 +171,26 @@ std::vector<std::complex<double>> cavity_response(const ChainConfig& c,
   return out;
 }
 
+namespace {
+std::vector<double> grid_frequencies(double sample_rate, std::size_t nfft) {
+  std::vector<double> f(nfft / 2 + 1);
+  for (std::size_t k = 0; k < f.size(); ++k)
+    f[k] = static_cast<double>(k) * sample_rate / static_cast<double>(nfft);
+  return f;
+}
+}  // namespace
+
+std::vector<std::complex<double>> grid_cavity_response(const ChainConfig& c, std::size_t nfft, double h) {
+  validate(c);
+  if (nfft < 2) fail_argument("nfft", ">= 2 points", nfft);
+  require_fft_length("nfft", nfft);
+  const double l_eff = effective_length(c, h), extra = material_attenuation(c, h);
+  const detail::CavityGrid grid(c.pipe, grid_frequencies(c.sample_rate, nfft));
+  std::vector<std::complex<double>> out(nfft / 2 + 1);
+  grid.fill(l_eff, extra, reinterpret_cast<double*>(out.data()));
+  return out;
+}
+
 SignalChain::SignalChain(const ChainConfig& config, std::uint64_t seed)
     : config_((validate(config), config)),
       cavity_(config.block, config.taps),
@@ -148,9 +200,7 @@ SignalChain::SignalChain(const ChainConfig& config, std::uint64_t seed)
       adc_reference_(derive_seed(seed, 404)),
       jitter_rng_(derive_seed(seed, 505)) {
   const std::size_t nc = cavity_.fft_size() / 2 + 1;
-  frequencies_.resize(nc);
-  for (std::size_t k = 0; k < nc; ++k)
-    frequencies_[k] = static_cast<double>(k) * config_.sample_rate / static_cast<double>(cavity_.fft_size());
+  frequencies_ = grid_frequencies(config_.sample_rate, cavity_.fft_size());
   grid_ = std::make_unique<detail::CavityGrid>(config_.pipe, frequencies_);
   response_.resize(2 * nc);
   pressure_scratch_.resize(config_.block);
@@ -184,11 +234,7 @@ void SignalChain::update_cavity(double h) {
     return;
   const double l_eff = effective_length(config_, h), extra = material_attenuation(config_, h);
   const std::size_t nc = frequencies_.size();
-  for (std::size_t k = 0; k < nc; ++k) {
-    const std::complex<double> v = (*grid_)(k, l_eff, extra);
-    response_[2 * k] = v.real();
-    response_[2 * k + 1] = v.imag();
-  }
+  grid_->fill(l_eff, extra, response_.data());
   // The Nyquist bin of a real signal's spectrum is real.
   response_[2 * nc - 1] = 0.0;
   cavity_.set_response(response_.data());

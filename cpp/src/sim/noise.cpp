@@ -76,17 +76,68 @@ std::uint64_t Rng::next() {
 
 double Rng::uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
 
-double Rng::normal() {
-  if (has_cached_) {
-    has_cached_ = false;
-    return cached_;
+namespace {
+// Marsaglia and Tsang's ziggurat (J. Stat. Softw. 5(8), 2000) in the 256-layer, 52-bit
+// form numpy's Generator.standard_normal uses: layer i is the box [0, x_i] x [f(x_i),
+// f(x_{i+1})] of f(x) = exp(-x^2 / 2), all of equal area v; a draw takes one 64-bit word
+// (8 bits of layer, 1 of sign, 52 of abscissa) and returns at once when the abscissa lies
+// inside the layer's inner rectangle (about 99 % of draws); otherwise a wedge test against
+// f, or the exact tail beyond r (layer 0, Marsaglia 1964). No libm call on the fast path:
+// Box-Muller's log, sqrt and sincos for every pair made audio synthesis ~20 ns a draw.
+constexpr int kLayers = 256;
+constexpr double kR = 3.6541528853610087963519472518;  // x of the base layer's edge
+constexpr double kV = 4.92867323399e-3;                // each layer's area
+struct Ziggurat {
+  std::uint64_t k[kLayers];  // inner-rectangle bound of each layer, as a 52-bit abscissa
+  double w[kLayers];         // abscissa scale: x = u52 * w
+  double f[kLayers];         // f at each layer's outer edge
+  Ziggurat() {
+    const double m = 0x1.0p52;
+    double dn = kR, tn = kR;
+    const double q = kV / std::exp(-0.5 * dn * dn);
+    k[0] = static_cast<std::uint64_t>((dn / q) * m);
+    k[1] = 0;
+    w[0] = q / m;
+    w[kLayers - 1] = dn / m;
+    f[0] = 1.0;
+    f[kLayers - 1] = std::exp(-0.5 * dn * dn);
+    for (int i = kLayers - 2; i >= 1; --i) {
+      dn = std::sqrt(-2.0 * std::log(kV / dn + std::exp(-0.5 * dn * dn)));
+      k[i + 1] = static_cast<std::uint64_t>((dn / tn) * m);
+      tn = dn;
+      f[i] = std::exp(-0.5 * dn * dn);
+      w[i] = dn / m;
+    }
   }
-  // 1 - u is in (0, 1], so the log is finite.
-  const double r = std::sqrt(-2.0 * std::log(1.0 - uniform()));
-  const double phi = 2.0 * kPi * uniform();
-  cached_ = r * std::sin(phi);
-  has_cached_ = true;
-  return r * std::cos(phi);
+};
+// Built at load time (a function-local static would test its guard on every draw).
+const Ziggurat kZiggurat;
+}  // namespace
+
+double Rng::normal() {
+  const Ziggurat& z = kZiggurat;
+  for (;;) {
+    std::uint64_t r = next();
+    const int layer = static_cast<int>(r & 0xff);
+    r >>= 8;
+    const bool negative = r & 0x1;
+    const std::uint64_t u = (r >> 1) & 0x000fffffffffffffull;
+    // u < 2^52: the signed conversion is exact and one instruction.
+    const double x = static_cast<double>(static_cast<std::int64_t>(u)) * z.w[layer];
+    if (u < z.k[layer]) return negative ? -x : x;
+    if (layer == 0) {
+      // The tail beyond r: x = r + e1 / r accepted when 2 e2 > (e1 / r)^2 (e exponential);
+      // 1 - uniform() is in (0, 1], so the logs are finite.
+      for (;;) {
+        const double xx = -std::log(1.0 - uniform()) / kR;
+        const double yy = -std::log(1.0 - uniform());
+        if (yy + yy > xx * xx) return negative ? -(kR + xx) : kR + xx;
+      }
+    }
+    // The wedge between the inner rectangle and f.
+    if ((z.f[layer - 1] - z.f[layer]) * uniform() + z.f[layer] < std::exp(-0.5 * x * x))
+      return negative ? -x : x;
+  }
 }
 
 void Rng::fill_normal(double* x, std::size_t n) {

@@ -109,6 +109,14 @@ std::vector<std::complex<double>> cavity_response(const ChainConfig& config,
                                                   const std::vector<double>& frequencies,
                                                   double distance);
 
+/// The cavity response as SignalChain sets it every block: on the FFT grid of nfft points
+/// (nfft / 2 + 1 bins at k sample_rate / nfft), object at `distance` [m]. cavity_response's
+/// values to a few 1e-15 relative (tested to 1e-13), computed with a few libm calls per block instead of
+/// four per bin: sin and cos of k L_eff by rotation from the bin before (re-anchored every
+/// 32 bins), cosh and sinh from one expm1 (docs/decisions.md S5).
+std::vector<std::complex<double>> grid_cavity_response(const ChainConfig& config, std::size_t nfft,
+                                                       double distance);
+
 namespace detail {
 struct CavityGrid;  // chain.cpp: the cavity response's per-frequency terms
 }  // namespace detail

@@ -2,7 +2,7 @@
 /// \file noise.hpp
 /// Deterministic noise for the seashell signal-chain simulator: a seeded generator whose
 /// output is the same on every platform (xoshiro256** with splitmix64 seeding and a
-/// Box-Muller normal; std::normal_distribution is implementation-defined), Gaussian noise
+/// ziggurat normal; std::normal_distribution is implementation-defined), Gaussian noise
 /// shaped to any one-sided power spectral density, burst envelopes, and the FFT
 /// overlap-add convolver that both the noise shaping and the cavity filter use.
 ///
@@ -22,15 +22,13 @@ class Rng {
   std::uint64_t next();
   /// Uniform in [0, 1) with 53 random bits.
   double uniform();
-  /// Standard normal (Box-Muller; pairs are cached).
+  /// Standard normal (the ziggurat: one 64-bit draw for ~99 % of the samples).
   double normal();
   /// Fills x[0..n) with standard normal samples.
   void fill_normal(double* x, std::size_t n);
 
  private:
   std::uint64_t s_[4];
-  double cached_ = 0.0;
-  bool has_cached_ = false;
 };
 
 /// Derives an independent stream seed from a base seed and a stream index (splitmix64 of
