@@ -576,7 +576,22 @@ and part (n,).)doc")
           },
           py::arg("world"), py::arg("wrists"), py::arg("opening"),
           "The first of the (N, 4, 4) wrist poses at which the gripper (at `opening` [m]) collides, as\n"
-          "(index, box, object, part), or None: collision() for each pose in order.");
+          "(index, box, object, part), or None: collision() for each pose in order.")
+      .def(
+          "hand_cells",
+          [](const Gripper& g, const py::handle& wrist, double opening, double resolution,
+             double pregrasp_distance) {
+            const auto keys = hand_cells(g, pose_arg(wrist, "wrist"), opening, resolution, pregrasp_distance);
+            py::array_t<std::int64_t> out({static_cast<py::ssize_t>(keys.size()), py::ssize_t{3}});
+            auto o = out.mutable_unchecked<2>();
+            for (std::size_t i = 0; i < keys.size(); ++i)
+              for (int d = 0; d < 3; ++d) o(static_cast<py::ssize_t>(i), d) = keys[i][static_cast<std::size_t>(d)];
+            return out;
+          },
+          py::arg("wrist"), py::arg("opening"), py::arg("resolution"), py::arg("pregrasp_distance"),
+          "The (N, 3) int64 indices of the grid cells (edge `resolution` [m]) whose centres the hand's\n"
+          "boxes hold on the approach from `pregrasp_distance` back to `wrist`, distinct, in x-major order\n"
+          "(world.hpp hand_cells).");
 
   m.def(
       "execute_grasp",

@@ -138,12 +138,41 @@ def test_only_the_framework_condition_checks_the_hand():
         assert not FrameworkParams.preset("thesis", c).check_hand
 
 
-def test_unique_rows_is_numpys_row_unique():
-    # The packed 1-D unique must give np.unique(axis=0)'s rows in its order, for negative
-    # keys and repeats too (hand_cells' output order feeds the map lookup).
-    from pretouch.framework.clearance import _unique_rows
+def _numpy_sweep(wrist, opening, resolution, pregrasp_distance):
+    """The sweep as numpy wrote it before the core did (each step's boxes, their cells'
+    centres, np.unique of the keys): the reference for the core's cells and their order."""
+    w = np.asarray(wrist, float)
+    keys = []
+    steps = max(1, int(np.ceil(pregrasp_distance / resolution)))
+    for back in np.linspace(pregrasp_distance, 0.0, steps + 1):
+        pose = w.copy()
+        pose[:3, 3] -= back * w[:3, 0]
+        for _, box, half in Gripper().boxes(pose, opening):
+            box, half = np.asarray(box, float), np.asarray(half, float)
+            r, t = box[:3, :3], box[:3, 3]
+            reach = np.abs(r) @ half
+            lo = np.floor((t - reach) / resolution).astype(np.int64)
+            hi = np.floor((t + reach) / resolution).astype(np.int64)
+            n = np.stack(np.meshgrid(*[np.arange(lo[d], hi[d] + 1) for d in range(3)], indexing="ij"), -1)
+            n = n.reshape(-1, 3)
+            keys.append(n[np.all(np.abs(((n + 0.5) * resolution - t) @ r) <= half, axis=1)])
+    return (np.unique(np.vstack(keys), axis=0) + 0.5) * resolution
+
+
+def test_the_core_sweep_is_numpys_cell_for_cell_and_in_its_order():
+    # Random wrist poses, openings, resolutions and approach lengths: the same cells, in
+    # np.unique's lexicographic order (hand_clearance's lookup reads them in this order).
+    from pretouch.world import grasp_pose
 
     rng = np.random.default_rng(5)
-    for size in (0, 1, 7, 3000):
-        n = rng.integers(-40, 40, size=(size, 3))
-        assert np.array_equal(_unique_rows(n), np.unique(n, axis=0).reshape(-1, 3))
+    for _ in range(25):
+        yaw = rng.uniform(0, 2 * np.pi)
+        a = np.array([np.cos(yaw), np.sin(yaw), -rng.uniform(-0.3, 1.0)])
+        a /= np.linalg.norm(a)
+        c = np.cross(a, rng.normal(size=3))
+        w = grasp_pose(rng.uniform(-0.3, 0.3, 3) + [0, 0, 0.8], a, c / np.linalg.norm(c))
+        opening, res = rng.uniform(0, 0.09), float(rng.choice([0.005, 0.01, 0.0037]))
+        pre = float(rng.choice([0.0, 0.033, 0.10]))
+        got = hand_cells(w, opening, res, pregrasp_distance=pre)
+        np.testing.assert_array_equal(got, _numpy_sweep(w, opening, res, pre))
+    assert hand_cells(top_grasp(), 0.09, RES).shape[1] == 3

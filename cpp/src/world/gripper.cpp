@@ -106,6 +106,78 @@ std::vector<Obb> Gripper::boxes(const Eigen::Isometry3d& wrist, double opening) 
   };
 }
 
+std::vector<std::array<std::int64_t, 3>> hand_cells(const Gripper& gripper, const Eigen::Isometry3d& wrist,
+                                                    double opening, double resolution,
+                                                    double pregrasp_distance) {
+  require_positive("resolution", resolution);
+  require_non_negative("pregrasp_distance", pregrasp_distance);
+  const double steps_f = std::max(1.0, std::ceil(pregrasp_distance / resolution));
+  // The Python caller bounds the tests (clearance._MAX_CELL_TESTS); this bounds the loop.
+  if (!(steps_f <= 1e6)) fail_argument("pregrasp_distance", "at most 1e6 cells of resolution", pregrasp_distance);
+  const auto steps = static_cast<std::int64_t>(steps_f);
+  struct Span {
+    Eigen::Matrix3d r;
+    Eigen::Vector3d t, half;
+    std::array<std::int64_t, 3> lo, hi;
+  };
+  std::vector<Span> spans;
+  std::array<std::int64_t, 3> all_lo{}, all_hi{};
+  // np.linspace(pregrasp_distance, 0, steps + 1): i * step + start, the last exactly 0.
+  const double step = (0.0 - pregrasp_distance) / static_cast<double>(steps);
+  for (std::int64_t i = 0; i <= steps; ++i) {
+    const double back = i == steps ? 0.0 : static_cast<double>(i) * step + pregrasp_distance;
+    Eigen::Isometry3d pose = wrist;
+    for (int d = 0; d < 3; ++d) pose.translation()[d] = wrist.translation()[d] - back * wrist.linear()(d, 0);
+    for (const Obb& b : gripper.boxes(pose, opening)) {
+      Span s{b.pose.linear(), b.pose.translation(), b.half, {}, {}};
+      for (int d = 0; d < 3; ++d) {
+        // The box's world AABB half extent: |R| half, row by row.
+        const double reach = std::abs(s.r(d, 0)) * s.half[0] + std::abs(s.r(d, 1)) * s.half[1] +
+                             std::abs(s.r(d, 2)) * s.half[2];
+        s.lo[d] = static_cast<std::int64_t>(std::floor((s.t[d] - reach) / resolution));
+        s.hi[d] = static_cast<std::int64_t>(std::floor((s.t[d] + reach) / resolution));
+        all_lo[d] = spans.empty() ? s.lo[d] : std::min(all_lo[d], s.lo[d]);
+        all_hi[d] = spans.empty() ? s.hi[d] : std::max(all_hi[d], s.hi[d]);
+      }
+      spans.push_back(s);
+    }
+  }
+  // Each cell's flag in a dense grid over the union of the boxes' AABBs (a sweep's union
+  // is small: the hand's boxes and 10 cm of approach are ~2e5 cells of 5 mm), or, for a
+  // union beyond 2^26 cells, the keys sorted and deduplicated.
+  const std::int64_t nx = all_hi[0] - all_lo[0] + 1, ny = all_hi[1] - all_lo[1] + 1, nz = all_hi[2] - all_lo[2] + 1;
+  const bool dense = static_cast<double>(nx) * static_cast<double>(ny) * static_cast<double>(nz) <= 67108864.0;
+  std::vector<std::uint8_t> flag(dense ? static_cast<std::size_t>(nx * ny * nz) : 0, 0);
+  std::vector<std::array<std::int64_t, 3>> keys;
+  for (const Span& s : spans) {
+    for (std::int64_t x = s.lo[0]; x <= s.hi[0]; ++x)
+      for (std::int64_t y = s.lo[1]; y <= s.hi[1]; ++y)
+        for (std::int64_t z = s.lo[2]; z <= s.hi[2]; ++z) {
+          const double c[3] = {(static_cast<double>(x) + 0.5) * resolution, (static_cast<double>(y) + 0.5) * resolution,
+                               (static_cast<double>(z) + 0.5) * resolution};
+          const double d[3] = {c[0] - s.t[0], c[1] - s.t[1], c[2] - s.t[2]};
+          bool inside = true;
+          for (int j = 0; j < 3 && inside; ++j)
+            inside = std::abs(d[0] * s.r(0, j) + d[1] * s.r(1, j) + d[2] * s.r(2, j)) <= s.half[j];
+          if (!inside) continue;
+          if (dense)
+            flag[static_cast<std::size_t>(((x - all_lo[0]) * ny + (y - all_lo[1])) * nz + (z - all_lo[2]))] = 1;
+          else
+            keys.push_back({x, y, z});
+        }
+  }
+  if (!dense) {
+    std::sort(keys.begin(), keys.end());
+    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+    return keys;
+  }
+  for (std::int64_t x = 0; x < nx; ++x)
+    for (std::int64_t y = 0; y < ny; ++y)
+      for (std::int64_t z = 0; z < nz; ++z)
+        if (flag[static_cast<std::size_t>((x * ny + y) * nz + z)]) keys.push_back({x + all_lo[0], y + all_lo[1], z + all_lo[2]});
+  return keys;
+}
+
 Eigen::Isometry3d Gripper::fingertip(const Eigen::Isometry3d& wrist, double opening, bool left) const {
   if (!(opening >= 0.0 && opening <= params_.max_opening)) fail_argument("opening", "in [0, max_opening]", opening);
   return wrist * Eigen::Translation3d(params_.fingertip_x, left ? opening / 2 : -opening / 2, 0.0);

@@ -30,6 +30,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -137,6 +139,17 @@ bool box_overlaps_triangle(const Obb& box, const Eigen::Vector3d& a, const Eigen
 bool point_in_mesh(const TriangleMesh& mesh, const Eigen::Vector3d& point);
 /// First box/part overlap among `boxes` against every part and the table.
 Collision find_collision(const World& world, const std::vector<Obb>& boxes);
+
+/// The cells a hand sweeps: of a grid of edge `resolution` [m] (cell n spans
+/// [n, n + 1) resolution, OctoMap's grid), those whose centre lies inside one of the
+/// gripper's boxes at `opening` at one of steps + 1 poses, steps = max(1, ceil(
+/// pregrasp_distance / resolution)), from `pregrasp_distance` back along the wrist's x to
+/// `wrist` (np.linspace's values). Their indices n, distinct, in lexicographic (x, y, z)
+/// order. The arithmetic is pretouch.framework.clearance's numpy sweep's, test for test:
+/// each box's world AABB, then (centre - t) R within the half extents.
+std::vector<std::array<std::int64_t, 3>> hand_cells(const Gripper& gripper, const Eigen::Isometry3d& wrist,
+                                                    double opening, double resolution,
+                                                    double pregrasp_distance);
 
 /// Runs a grasp of object `target` with the wrist at `wrist` (see the file comment).
 GraspResult execute_grasp(const World& world, const Gripper& gripper, const Eigen::Isometry3d& wrist,
