@@ -88,8 +88,17 @@ def test_bad_input_is_named():
     # refused before anything is allocated (1 um cells: ~1e20 tests).
     with pytest.raises(ValueError, match="resolution .* pregrasp_distance .* cell tests"):
         hand_cells(np.eye(4), 0.09, 1e-6)
-    with pytest.raises(ValueError, match="cell tests"):
+    with pytest.raises(ValueError, match="pregrasp_distance must be at most 1e4 m"):
         hand_cells(np.eye(4), 0.09, RES, pregrasp_distance=1e6)
+    with pytest.raises(ValueError, match="cell tests"):
+        hand_cells(np.eye(4), 0.09, RES, pregrasp_distance=1e3)
+    far = np.eye(4)
+    far[0, 3] = 1e300  # finite, but no cell index holds it
+    with pytest.raises(ValueError, match="wrist must be within 1e4 m"):
+        hand_cells(far, 0.09, RES)
+    # The core refuses the same on its own (the binding is public).
+    with pytest.raises(ValueError, match="cell tests"):
+        Gripper().hand_cells(np.eye(4), 0.09, 1e-6, 0.1)
     with pytest.raises(ValueError, match="table_height"):
         hand_clearance(OccupancyMap(MapParams()), np.eye(4), 0.09, float("nan"))
     with pytest.raises(ValueError, match="check_hand"):

@@ -111,9 +111,29 @@ std::vector<std::array<std::int64_t, 3>> hand_cells(const Gripper& gripper, cons
                                                     double pregrasp_distance) {
   require_positive("resolution", resolution);
   require_non_negative("pregrasp_distance", pregrasp_distance);
+  // Beyond 1e4 m a cell index no longer says where a millimetre is (kMaxCloudCoordinate).
+  const double far = wrist.translation().cwiseAbs().maxCoeff();
+  if (!(far <= kMaxCloudCoordinate)) fail_argument("wrist", "within 1e4 m of the origin", far);
+  if (!(pregrasp_distance <= kMaxCloudCoordinate)) fail_argument("pregrasp_distance", "at most 1e4 m", pregrasp_distance);
   const double steps_f = std::max(1.0, std::ceil(pregrasp_distance / resolution));
-  // The Python caller bounds the tests (clearance._MAX_CELL_TESTS); this bounds the loop.
-  if (!(steps_f <= 1e6)) fail_argument("pregrasp_distance", "at most 1e6 cells of resolution", pregrasp_distance);
+  // Every step tests the cells of each box's world bounds: bound the work before
+  // allocating anything (a 1 um resolution would ask for petabytes).
+  constexpr double kMaxCellTests = 5e7;
+  double per_step = 0.0;
+  for (const Obb& b : gripper.boxes(wrist, opening)) {
+    double cells = 1.0;
+    for (int d = 0; d < 3; ++d)
+      cells *= std::floor(2.0 * (std::abs(b.pose.linear()(d, 0)) * b.half[0] + std::abs(b.pose.linear()(d, 1)) * b.half[1] +
+                                 std::abs(b.pose.linear()(d, 2)) * b.half[2]) / resolution) + 2.0;
+    per_step += cells;
+  }
+  if (!(per_step * (steps_f + 1.0) <= kMaxCellTests)) {
+    std::ostringstream m;
+    m << "resolution (" << resolution << " m) and pregrasp_distance (" << pregrasp_distance << " m) ask for "
+      << per_step * (steps_f + 1.0) << " cell tests, more than " << kMaxCellTests
+      << ": use a coarser resolution or a shorter pregrasp_distance";
+    throw InputError(m.str());
+  }
   const auto steps = static_cast<std::int64_t>(steps_f);
   struct Span {
     Eigen::Matrix3d r;

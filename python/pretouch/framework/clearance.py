@@ -36,10 +36,6 @@ class Clearance:
         return self.occupied == 0
 
 
-#: Cells hand_cells may test in all (the 5 mm map's hand and 10 cm approach: ~1e6).
-_MAX_CELL_TESTS = 5e7
-
-
 def hand_cells(wrist, opening: float, resolution: float, gripper: Gripper | None = None,
                pregrasp_distance: float = 0.10) -> np.ndarray:
     """Centres [m] of the map cells (edge ``resolution``, OctoMap's grid: centres at
@@ -74,21 +70,12 @@ def hand_cells(wrist, opening: float, resolution: float, gripper: Gripper | None
     if not (np.isfinite(pregrasp_distance) and pregrasp_distance >= 0):
         raise ValueError(f"pregrasp_distance must be >= 0 m, got {pregrasp_distance!r}")
     gripper = gripper or Gripper()
-    steps = max(1, int(np.ceil(pregrasp_distance / resolution)))
-    # Every step tests the cells of each box's world bounds: bound the work before
-    # allocating (a 1 um resolution would ask for petabytes).
-    per_step = sum(float(np.prod(np.floor(2 * (np.abs(np.asarray(b, float)[:3, :3]) @ np.asarray(h, float))
-                                          / resolution) + 2))
-                   for _, b, h in gripper.boxes(w, opening))
-    if per_step * (steps + 1) > _MAX_CELL_TESTS:
-        raise ValueError(f"resolution ({resolution!r} m) and pregrasp_distance ({pregrasp_distance!r} m) ask for "
-                         f"{per_step * (steps + 1):.3g} cell tests, more than {_MAX_CELL_TESTS:.0e}: use a coarser "
-                         f"resolution or a shorter pregrasp_distance")
     # The sweep in the core (world::hand_cells): numpy's arithmetic test for test (the
     # poses of np.linspace(pregrasp_distance, 0, steps + 1), each box's world AABB, the
     # centre's (c - t) R within the half extents), with the union kept in a dense grid
     # instead of 63 boxes' cell lists and a sort; the same cells in the same order
     # (checked against the numpy sweep on 1,800 random poses, resolutions and openings).
+    # It refuses, by name, a wrist beyond 1e4 m and a sweep of more than 5e7 cell tests.
     keys = gripper.hand_cells(w, float(opening), float(resolution), float(pregrasp_distance))
     return (keys + 0.5) * resolution
 

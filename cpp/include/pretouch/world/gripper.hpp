@@ -146,7 +146,8 @@ Collision find_collision(const World& world, const std::vector<Obb>& boxes);
 /// pregrasp_distance / resolution)), from `pregrasp_distance` back along the wrist's x to
 /// `wrist` (np.linspace's values). Their indices n, distinct, in lexicographic (x, y, z)
 /// order. The arithmetic is pretouch.framework.clearance's numpy sweep's, test for test:
-/// each box's world AABB, then (centre - t) R within the half extents.
+/// each box's world AABB, then (centre - t) R within the half extents. InputError for a
+/// wrist beyond 1e4 m, or a resolution and approach asking for more than 5e7 cell tests.
 std::vector<std::array<std::int64_t, 3>> hand_cells(const Gripper& gripper, const Eigen::Isometry3d& wrist,
                                                     double opening, double resolution,
                                                     double pregrasp_distance);
