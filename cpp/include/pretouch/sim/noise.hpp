@@ -1,8 +1,8 @@
 #pragma once
 /// \file noise.hpp
-/// Deterministic noise for the seashell signal-chain simulator: a seeded generator whose
-/// output is the same on every platform (xoshiro256** with splitmix64 seeding and a
-/// ziggurat normal; std::normal_distribution is implementation-defined), Gaussian noise
+/// Deterministic noise for the seashell signal-chain simulator: a seeded generator of our
+/// own (xoshiro256** with splitmix64 seeding and a ziggurat normal, whose fast path calls
+/// no libm function; std::normal_distribution is implementation-defined), Gaussian noise
 /// shaped to any one-sided power spectral density, burst envelopes, and the FFT
 /// overlap-add convolver that both the noise shaping and the cavity filter use.
 ///
