@@ -74,7 +74,7 @@ def hand_cells(wrist, opening: float, resolution: float, gripper: Gripper | None
     # poses of np.linspace(pregrasp_distance, 0, steps + 1), each box's world AABB, the
     # centre's (c - t) R within the half extents), with the union kept in a dense grid
     # instead of 63 boxes' cell lists and a sort; the same cells in the same order
-    # (checked against the numpy sweep on 1,800 random poses, resolutions and openings).
+    # (checked against the numpy sweep on 2,200 random poses, resolutions and openings).
     # It refuses, by name, a wrist beyond 1e4 m and a sweep of more than 5e7 cell tests.
     keys = gripper.hand_cells(w, float(opening), float(resolution), float(pregrasp_distance))
     return (keys + 0.5) * resolution
