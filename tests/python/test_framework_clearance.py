@@ -88,6 +88,11 @@ def test_bad_input_is_named():
     # refused before anything is allocated (1 um cells: ~1e20 tests).
     with pytest.raises(ValueError, match="resolution .* pregrasp_distance .* cell tests"):
         hand_cells(np.eye(4), 0.09, 1e-6)
+    # Not numbers: named, as the rest (a TypeError or numpy's conversion message before).
+    with pytest.raises(ValueError, match="opening"):
+        hand_cells(np.eye(4), "x", RES)
+    with pytest.raises(ValueError, match="resolution"):
+        hand_cells(np.eye(4), 0.09, "0.005")
     with pytest.raises(ValueError, match="pregrasp_distance must be at most 1e4 m"):
         hand_cells(np.eye(4), 0.09, RES, pregrasp_distance=1e6)
     with pytest.raises(ValueError, match="cell tests"):

@@ -119,12 +119,15 @@ std::vector<std::array<std::int64_t, 3>> hand_cells(const Gripper& gripper, cons
   // Every step tests the cells of each box's world bounds: bound the work before
   // allocating anything (a 1 um resolution would ask for petabytes).
   constexpr double kMaxCellTests = 5e7;
+  // A box's world AABB half extent along axis d: row d of |R| times the half extents.
+  const auto reach = [](const Obb& b, int d) {
+    const Eigen::Matrix3d& r = b.pose.linear();
+    return std::abs(r(d, 0)) * b.half[0] + std::abs(r(d, 1)) * b.half[1] + std::abs(r(d, 2)) * b.half[2];
+  };
   double per_step = 0.0;
   for (const Obb& b : gripper.boxes(wrist, opening)) {
     double cells = 1.0;
-    for (int d = 0; d < 3; ++d)
-      cells *= std::floor(2.0 * (std::abs(b.pose.linear()(d, 0)) * b.half[0] + std::abs(b.pose.linear()(d, 1)) * b.half[1] +
-                                 std::abs(b.pose.linear()(d, 2)) * b.half[2]) / resolution) + 2.0;
+    for (int d = 0; d < 3; ++d) cells *= std::floor(2.0 * reach(b, d) / resolution) + 2.0;
     per_step += cells;
   }
   if (!(per_step * (steps_f + 1.0) <= kMaxCellTests)) {
@@ -151,11 +154,9 @@ std::vector<std::array<std::int64_t, 3>> hand_cells(const Gripper& gripper, cons
     for (const Obb& b : gripper.boxes(pose, opening)) {
       Span s{b.pose.linear(), b.pose.translation(), b.half, {}, {}};
       for (int d = 0; d < 3; ++d) {
-        // The box's world AABB half extent: |R| half, row by row.
-        const double reach = std::abs(s.r(d, 0)) * s.half[0] + std::abs(s.r(d, 1)) * s.half[1] +
-                             std::abs(s.r(d, 2)) * s.half[2];
-        s.lo[d] = static_cast<std::int64_t>(std::floor((s.t[d] - reach) / resolution));
-        s.hi[d] = static_cast<std::int64_t>(std::floor((s.t[d] + reach) / resolution));
+        const double half = reach(b, d);
+        s.lo[d] = static_cast<std::int64_t>(std::floor((s.t[d] - half) / resolution));
+        s.hi[d] = static_cast<std::int64_t>(std::floor((s.t[d] + half) / resolution));
         all_lo[d] = spans.empty() ? s.lo[d] : std::min(all_lo[d], s.lo[d]);
         all_hi[d] = spans.empty() ? s.hi[d] : std::max(all_hi[d], s.hi[d]);
       }

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _checks
 from ..world import Gripper
 
 __all__ = ["Clearance", "hand_cells", "hand_clearance"]
@@ -62,13 +63,10 @@ def hand_cells(wrist, opening: float, resolution: float, gripper: Gripper | None
     ndarray, shape (N, 3)
         Distinct cell centres.
     """
-    w = np.asarray(wrist, float)
-    if w.shape != (4, 4) or not np.all(np.isfinite(w)):
-        raise ValueError(f"wrist must be a finite (4, 4) pose, got shape {w.shape}")
-    if not (np.isfinite(resolution) and resolution > 0):
-        raise ValueError(f"resolution must be > 0 m, got {resolution!r}")
-    if not (np.isfinite(pregrasp_distance) and pregrasp_distance >= 0):
-        raise ValueError(f"pregrasp_distance must be >= 0 m, got {pregrasp_distance!r}")
+    w = _checks.pose("wrist", wrist)
+    opening = _checks.non_negative_float("opening", opening)
+    resolution = _checks.positive_float("resolution", resolution)
+    pregrasp_distance = _checks.non_negative_float("pregrasp_distance", pregrasp_distance)
     gripper = gripper or Gripper()
     # The sweep in the core (world::hand_cells): numpy's arithmetic test for test (the
     # poses of np.linspace(pregrasp_distance, 0, steps + 1), each box's world AABB, the
@@ -76,7 +74,7 @@ def hand_cells(wrist, opening: float, resolution: float, gripper: Gripper | None
     # instead of 63 boxes' cell lists and a sort; the same cells in the same order
     # (checked against the numpy sweep on 2,200 random poses, resolutions and openings).
     # It refuses, by name, a wrist beyond 1e4 m and a sweep of more than 5e7 cell tests.
-    keys = gripper.hand_cells(w, float(opening), float(resolution), float(pregrasp_distance))
+    keys = gripper.hand_cells(w, opening, resolution, pregrasp_distance)
     return (keys + 0.5) * resolution
 
 
