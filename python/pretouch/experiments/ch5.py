@@ -13,7 +13,10 @@ table, captures a simulated Kinect frame with its own noise seed and runs one co
   contact-reactive approach, its own values (Hsiao et al. 2010; docs/decisions.md F19);
 - ``framework_plus``: beyond the thesis, the framework with side grasps around a round
   footprint, up to five executions, each after an approach that met the object, and the
-  reactive approach's stops and closes (docs/decisions.md F17-F19).
+  reactive approach's stops and closes (docs/decisions.md F17-F19);
+- ``framework_mobile``: beyond the thesis, ``framework_plus`` on a robot that may drive
+  to the table's far side once, when an approach meets something on the robot's side of
+  the object (docs/decisions.md F24).
 
 :func:`run_table51` runs the trials through :func:`pretouch.experiments.runner.run_trials`
 and :func:`summarize` gives success rates with Wilson 95 % intervals and probe counts.
@@ -34,7 +37,7 @@ from ..world.objects import LIBRARY
 from ..world.scene import ObjectEntry
 from .runner import run_trials, wilson_interval
 
-__all__ = ["OBJECTS", "THESIS_TABLE51", "HANDLE_BINS", "trial_scene", "table51_trial", "held_parts", "executions",
+__all__ = ["OBJECTS", "THESIS_TABLE51", "HANDLE_BINS", "trial_scene", "table51_trial", "held_parts", "executions", "base_moves",
            "table51_tasks", "run_table51", "summarize", "report", "handle_direction", "handle_angle", "handle_breakdown",
            "handle_report", "plot_table51", "plot_handle_breakdown", "write_table51", "write_threshold_sweep"]
 
@@ -87,14 +90,19 @@ def table51_trial(config: dict, seed: int) -> dict:
     return {"x": round(e.x, 5), "y": round(e.y, 5), "yaw_deg": round(e.yaw_deg, 3),
             "termination": trace.termination, "outcome": trace.outcome, "success": trace.success,
             "probes": trace.probes, "rounds": trace.rounds, "held": held_parts(trace),
-            "executions": executions(trace), "detail": trace.detail[:200]}
+            "executions": executions(trace), "base_moves": base_moves(trace), "detail": trace.detail[:200]}
 
 
 def executions(trace) -> int:
     """How many grasps the trial executed: 0, 1, or with ``max_attempts`` (docs/decisions.md
-    F18) up to that many, the approaches before the last one having met the object."""
-    ex = [e for e in trace.events if e["kind"] == "execute"]
-    return int(ex[-1].get("attempts", 1)) if ex else 0
+    F18) up to that many at each standpoint (F24), the approaches before the last one
+    having met the object (each an ``attempt`` event)."""
+    return sum(1 for e in trace.events if e["kind"] in ("attempt", "execute"))
+
+
+def base_moves(trace) -> int:
+    """How many times the robot drove to another standpoint (docs/decisions.md F24)."""
+    return sum(1 for e in trace.events if e["kind"] == "move_base")
 
 
 def held_parts(trace) -> str:
@@ -163,18 +171,19 @@ def summarize(rows: list[dict]) -> list[dict]:
     for (obj, cond, threshold), rs in groups.items():
         base, counts, probes = cell_statistics(rs)
         execs = [int(r["executions"]) for r in rs if r.get("executions", "") != ""]
+        moved = sum(int(r["base_moves"]) > 0 for r in rs if r.get("base_moves", "") != "")
         out.append({"object": obj, "condition": cond, **({"threshold": float(threshold)} if threshold != "" else {}),
                     **base, "probe_histogram": dict(sorted(Counter(probes).items())),
                     "within_5_probes": sum(p <= 5 for p in probes),
-                    "mean_executions": float(np.mean(execs)) if execs else None, **counts})
+                    "mean_executions": float(np.mean(execs)) if execs else None, "moved": moved, **counts})
     return out
 
 
 def report(summary: list[dict]) -> str:
     """Markdown table of :func:`summarize`'s rows with the thesis's Table 5.1 beside them."""
     lines = ["| object | condition | s_t | trials | success | rate [Wilson 95 %] | mean probes | probes: trials "
-             "| within 5 | terminations | outcomes | successes held | executions | thesis |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| within 5 | terminations | outcomes | successes held | executions | moved | thesis |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for s in summary:
         probes, n, ok = THESIS_TABLE51.get(s["object"], (None, None, None))
         thesis = f"{ok}/{n} ({100 * ok / n:.0f} %), {probes} probes" if s["condition"] == "framework" and n else ""
@@ -187,7 +196,7 @@ def report(summary: list[dict]) -> str:
         lines.append(f"| {s['object']} | {s['condition']} | {st} | {s['trials']} | {s['successes']} | "
                      f"{100 * s['rate']:.0f} % [{100 * s['wilson_low']:.0f}, {100 * s['wilson_high']:.0f}] | "
                      f"{s['mean_probes']:.2f} | {hist} | {s['within_5_probes']} | {terms} | {outcomes} | {held} "
-                     f"| {execs} | {thesis} |")
+                     f"| {execs} | {s.get('moved', 0)} | {thesis} |")
     return "\n".join(lines) + "\n"
 
 

@@ -58,7 +58,7 @@ TERMINATIONS = {
 }
 
 #: Table 5.1's conditions: what the planner sees and whether the loop probes.
-CONDITIONS = ("baseline", "map_no_probe", "framework", "framework_reactive", "framework_plus")
+CONDITIONS = ("baseline", "map_no_probe", "framework", "framework_reactive", "framework_plus", "framework_mobile")
 
 #: Grasps the ``framework_plus`` condition may try (docs/decisions.md F18).
 FRAMEWORK_PLUS_ATTEMPTS = 5
@@ -141,6 +141,15 @@ class FrameworkParams:
         (docs/decisions.md F18; beyond the thesis: 1, one execution, is Algorithm 1). It
         assumes the robot's ``execute`` stops at the first unexpected contact and leaves the
         object where it stood (a guarded approach, as the PR2's contact-reactive grasping).
+    move_base : bool
+        When an execution's guarded approach meets something on the robot's side of the
+        object (a :class:`~pretouch.world.reactive.Touch` whose point lies nearer the
+        shoulder than the object's estimated centre, along the line between them), and the
+        robot has another standpoint (its ``standpoints`` and ``move_base``), drive there
+        and run the loop again from a new capture, with a new map and probe budget
+        (docs/decisions.md F24; beyond the thesis). While a standpoint is left, a palm
+        contact short of the grasp pose does not close the hand
+        (``ReactiveParams.close_on_palm`` off). Needs ``reactive``.
     reach_pregrasp : bool
         A grasp counts as reachable only when its pregrasp pose is too (the execution
         starts there: :func:`pretouch.world.grasp` refuses it otherwise); off, the grasp
@@ -187,6 +196,7 @@ class FrameworkParams:
     round_side_grasps: bool = False
     reactive: ReactiveParams | None = None
     max_attempts: int = 1
+    move_base: bool = False
     reach_pregrasp: bool = True
     plan_on_points_when_empty: bool = True
     object_margin: float = 0.02
@@ -230,6 +240,10 @@ class FrameworkParams:
         if isinstance(self.max_attempts, bool) or not isinstance(self.max_attempts, (int, np.integer)) \
                 or self.max_attempts < 1:
             raise ValueError(f"max_attempts must be an integer >= 1, got {self.max_attempts!r}")
+        if not isinstance(self.move_base, (bool, np.bool_)):
+            raise ValueError(f"move_base must be a bool, got {self.move_base!r}")
+        if self.move_base and self.reactive is None:
+            raise ValueError("move_base needs reactive (the guarded approach whose touches trigger the move)")
         if not isinstance(self.reach_pregrasp, (bool, np.bool_)):
             raise ValueError(f"reach_pregrasp must be a bool, got {self.reach_pregrasp!r}")
         if not isinstance(self.plan_on_points_when_empty, (bool, np.bool_)):
@@ -265,8 +279,9 @@ class FrameworkParams:
             p = replace(p, probe=False, check_hand=False)
         elif condition == "framework_reactive":  # Algorithm 1 on the PR2's reactive execution (F19)
             p = replace(p, reactive=ReactiveParams())
-        elif condition == "framework_plus":  # beyond the thesis: F17, F18 and F19
-            p = replace(p, round_side_grasps=True, max_attempts=FRAMEWORK_PLUS_ATTEMPTS, reactive=FRAMEWORK_PLUS_REACTIVE)
+        elif condition in ("framework_plus", "framework_mobile"):  # beyond the thesis: F17, F18, F19 (and F24)
+            p = replace(p, round_side_grasps=True, max_attempts=FRAMEWORK_PLUS_ATTEMPTS, reactive=FRAMEWORK_PLUS_REACTIVE,
+                        move_base=condition == "framework_mobile")
         elif condition != "framework":
             raise ValueError(f"condition must be one of {CONDITIONS}, got {condition!r}")
         return p.validate()
@@ -377,7 +392,8 @@ def run_framework(robot, params: FrameworkParams | None = None, segmentation_see
     ValueError
         Bad ``params`` (before anything runs), a ``probe_pose`` that does not fit the
         robot's ``seashell_mount`` (where it says: "tip" with "tip", the pad poses with
-        "pad"), or a robot ``target_point`` that is not a finite x-y.
+        "pad"), a robot ``target_point`` that is not a finite x-y, or (with
+        ``move_base``) robot ``standpoints`` that are not an integer >= 1.
     """
     params = (params or FrameworkParams()).validate()
     mount = getattr(robot, "seashell_mount", None)
@@ -385,18 +401,72 @@ def run_framework(robot, params: FrameworkParams | None = None, segmentation_see
         raise ValueError(f"probe_pose {params.probe_pose!r} does not fit the robot's seashell_mount {mount!r} "
                          "('tip' probes need the tip-mounted pipe, the others the pad's)")
     _robot_target_point(robot)  # a bad pick is the caller's error, before anything runs
+    standpoints = _standpoints(robot) if params.move_base else 1  # so is a bad standpoint count
     trace = Trace()
     clock = _Clock(trace)
     clock.observe = Observer(observer)  # travels with the clock to every stage
     t_start = time.perf_counter()
     try:
-        _run(robot, params, segmentation_seed, trace, clock)
+        # F24: another standpoint, when a touch on the robot's side of the object asks
+        # for one; each pass is the whole loop in that standpoint's frame.
+        standpoint = 0
+        while True:
+            move = _run(robot, params, segmentation_seed, trace, clock, can_move=standpoint + 1 < standpoints)
+            if not isinstance(move, _BaseMove):
+                break
+            standpoint += 1
+            trace.event("move_base", standpoint=standpoint, round=trace.rounds, attempt=move.attempt,
+                        touch=_touch(move.touch), centre=[round(float(v), 5) for v in move.centre])
+            with clock("move_base"):
+                robot.move_base(standpoint)
     except ObserverFailed as e:  # the caller's bug, not a trial outcome
         raise e.__cause__ from None
     except Exception as e:  # a worker must return a trace, never raise: the error is the outcome
         trace.finish("error", f"{type(e).__name__}: {e}")
     trace.add_time("total", time.perf_counter() - t_start)
     return trace
+
+
+def _standpoints(robot) -> int:
+    """The robot's optional ``standpoints`` (>= 1; 1 when it has none or no ``move_base``)."""
+    n = getattr(robot, "standpoints", 1)
+    if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < 1:
+        raise ValueError(f"robot.standpoints must be an integer >= 1, got {n!r}")
+    return int(n) if callable(getattr(robot, "move_base", None)) else 1
+
+
+@dataclass
+class _BaseMove:
+    """_run's answer when an execution asked for the next standpoint (F24): the touch on
+    the robot's side of the object, the execution's number and the object centre used."""
+
+    touch: object
+    attempt: int
+    centre: np.ndarray
+
+
+@dataclass
+class _NearSide:
+    """F24's test: a touch is on the robot's side when its x-y lies beyond ``centre`` (the
+    object's estimated centre) toward ``shoulder``."""
+
+    centre: np.ndarray
+    shoulder: np.ndarray
+
+    def first(self, touches):
+        u = self.shoulder - self.centre
+        n = float(np.linalg.norm(u))
+        if not n > 0:
+            return None
+        for t in touches:
+            if float(np.dot(np.asarray(t.point, float)[:2] - self.centre, u / n)) > 0:
+                return t
+        return None
+
+
+def _touch(t) -> dict:
+    return {"link": str(t.link), "point": [round(float(v), 5) for v in t.point], "short": round(float(t.short), 5),
+            "part": str(getattr(t, "part", ""))}
 
 
 def _pick(name: str, point):
@@ -415,7 +485,9 @@ def _robot_target_point(robot):
     return _pick("robot.target_point", getattr(robot, "target_point", None))
 
 
-def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Clock) -> None:
+def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Clock, can_move: bool = False):
+    """One pass of the loop at the robot's standpoint; a :class:`_BaseMove` when an
+    execution asked for the next one (``can_move``, F24), else None (the trace finished)."""
     observe = clock.observe
     with clock("capture"):
         frame = robot.capture()
@@ -464,6 +536,15 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
         trace.event("round_footprint", found=round_fp is not None,
                     centre=list(round_fp.centre) if round_fp else None,
                     radius=round_fp.radius if round_fp else None)
+
+    # F24: while another standpoint is left, a touch on the robot's side moves the base,
+    # and a palm contact short of the grasp does not close the hand.
+    execution = _Execution(params.reactive, params.max_attempts)
+    if can_move:
+        centre = (np.asarray(round_fp.centre, float)[:2] if round_fp is not None
+                  else 0.5 * (obj[:, :2].min(axis=0) + obj[:, :2].max(axis=0)))
+        execution = _Execution(replace(params.reactive, close_on_palm=False), params.max_attempts,
+                               _NearSide(centre, np.asarray(robot.reach["shoulder"], float)[:2]))
 
     occ_map = None
     if params.cloud == "map":
@@ -544,12 +625,12 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                         f"the previous round's {len(last_reachable)}")
             with clock("stability"):
                 judge = grasping.ContactStability(points, probs, stab_params)
-            return _stuck(robot, last_reachable, judge, params, trace, clock, "no_reachable_grasp", hand_ok)
+            return _stuck(robot, last_reachable, judge, params, trace, clock, "no_reachable_grasp", execution, hand_ok)
         if not reachable:
             return trace.finish("no_reachable_grasp", f"none of {len(grasps)} candidates is reachable")
         last_reachable = reachable
         if not params.probe:
-            return _execute(robot, reachable[0], trace, clock, "unchecked_grasp", reactive=params.reactive)
+            return _execute(robot, reachable[0], trace, clock, "unchecked_grasp", _Execution(params.reactive))
         with clock("stability"):
             judge = grasping.ContactStability(points, probs, stab_params)
         probed = 0
@@ -566,8 +647,8 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                         s_l=float(s.left.stability), s_r=float(s.right.stability), stable=bool(s.stable))
             if s.stable:
                 if hand_ok(g):
-                    return _execute(robot, g, trace, clock, "stable_grasp", params.max_attempts,
-                                    _fallback_order(reachable, judge, params, hand_ok), params.reactive)
+                    return _execute(robot, g, trace, clock, "stable_grasp", execution,
+                                    _fallback_order(reachable, judge, params, hand_ok))
                 continue  # a stable grasp whose hand would enter the object: the next candidate
             for c, other in ((s.left, s.right), (s.right, s.left)):
                 if not c.needs_probe or (probed and not params.probe_all_unstable):
@@ -580,7 +661,7 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                     continue
                 wrist, direction, opening, backoff, kind = pose
                 if probes >= params.probe_budget:
-                    return _stuck(robot, reachable, judge, params, trace, clock, "probe_budget", hand_ok)
+                    return _stuck(robot, reachable, judge, params, trace, clock, "probe_budget", execution, hand_ok)
                 # The tip-mounted pipe is on the left finger whichever contact it probes (F20).
                 sensing_left = True if kind.startswith("tip") else bool(c.left)
                 with clock("probe"):
@@ -611,7 +692,7 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                 break
             trace.event("skip", round=trace.rounds, rank=rank, reason="no reachable probe")
         if not probed:
-            return _stuck(robot, reachable, judge, params, trace, clock, "no_reachable_probe", hand_ok)
+            return _stuck(robot, reachable, judge, params, trace, clock, "no_reachable_probe", execution, hand_ok)
         trace.rounds += 1
 
 
@@ -666,19 +747,38 @@ def _probe_pose(grasp_wrist, c, other, stab_params, reach: dict, mode: str):
     return None
 
 
-def _execute(robot, g, trace: Trace, clock: _Clock, termination: str, max_attempts: int = 1, more=(),
-             reactive: ReactiveParams | None = None) -> None:
-    """Executes ``g`` (with ``reactive``, the reactive approach: F19); with ``max_attempts``
-    > 1 (F18), an approach that met the object (``collision``) is followed by the next
-    grasp of ``more`` (skipping ``g``), up to ``max_attempts`` executions, each failed one
-    an ``attempt`` event."""
+@dataclass
+class _Execution:
+    """How the loop executes a grasp: the reactive approach's values (None: the planned
+    approach; F19), the executions allowed (F18), and F24's near-side test (None: no
+    standpoint left to move to)."""
+
+    reactive: ReactiveParams | None = None
+    max_attempts: int = 1
+    near_side: _NearSide | None = None
+
+
+def _execute(robot, g, trace: Trace, clock: _Clock, termination: str, how: _Execution = _Execution(), more=()):
+    """Executes ``g`` (with ``how.reactive``, the reactive approach: F19); with
+    ``how.max_attempts`` > 1 (F18), an approach that met the object (``collision``) is
+    followed by the next grasp of ``more`` (skipping ``g``), up to ``max_attempts``
+    executions, each failed one an ``attempt`` event. With ``how.near_side`` (F24) such an
+    approach that touched on the robot's side returns a :class:`_BaseMove` instead, the
+    trace left open."""
+    reactive = how.reactive
     more = (c for c in more if c is not g)
     attempt = 1
     while True:
         with clock("execute"):
             # Robots without the reactive execution keep the one-argument call.
             out = robot.execute(g) if reactive is None else robot.execute(g, reactive=reactive)
-        if out.outcome != "collision" or attempt >= max_attempts:
+        near = (how.near_side.first(getattr(out, "touches", ())) if how.near_side is not None
+                and out.outcome == "collision" else None)
+        if near is not None:
+            trace.event("attempt", attempt=attempt, grasp=_grasp(g), outcome=out.outcome, reason=out.reason,
+                        **_reactive_steps(out, reactive))
+            return _BaseMove(near, attempt, how.near_side.centre)
+        if out.outcome != "collision" or attempt >= how.max_attempts:
             break
         nxt = next(more, None)
         if nxt is None:
@@ -689,16 +789,20 @@ def _execute(robot, g, trace: Trace, clock: _Clock, termination: str, max_attemp
     if clock.observe:
         clock.observe("execute", wrist=np.asarray(g.wrist, float), opening=float(g.opening), outcome=out.outcome,
                       held=tuple(out.held))
-    extra = {"attempts": attempt} if max_attempts > 1 else {}
+    extra = {"attempts": attempt} if how.max_attempts > 1 else {}
     trace.event("execute", grasp=_grasp(g), outcome=out.outcome, reason=out.reason, held=list(out.held), **extra,
                 **_reactive_steps(out, reactive))
     trace.finish(termination, "", outcome=out.outcome)
 
 
 def _reactive_steps(out, reactive) -> dict:
-    """The trace's record of a reactive execution's steps (F19): {"reactive_steps": [...]},
-    or nothing for the planned approach (a robot's outcome may lack ``steps``)."""
-    return {} if reactive is None else {"reactive_steps": list(getattr(out, "steps", ()))}
+    """The trace's record of a reactive execution's steps (F19) and touches (F24):
+    {"reactive_steps": [...], "touches": [...]}, or nothing for the planned approach (a
+    robot's outcome may lack both)."""
+    if reactive is None:
+        return {}
+    return {"reactive_steps": list(getattr(out, "steps", ())),
+            "touches": [_touch(t) for t in getattr(out, "touches", ())]}
 
 
 def _fallback_order(reachable, judge, params: FrameworkParams, hand_ok=lambda g: True):
@@ -730,8 +834,8 @@ def _fallback(reachable, judge, params: FrameworkParams, hand_ok=lambda g: True)
 
 
 def _stuck(robot, reachable, judge, params: FrameworkParams, trace: Trace, clock: _Clock, termination: str,
-           hand_ok=lambda g: True) -> None:
+           how: _Execution, hand_ok=lambda g: True):
     if params.execute_when_stuck:
         order = _fallback_order(reachable, judge, params, hand_ok)
-        return _execute(robot, next(order), trace, clock, termination, params.max_attempts, order, params.reactive)
+        return _execute(robot, next(order), trace, clock, termination, how, order)
     trace.finish(termination, "")

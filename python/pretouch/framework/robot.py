@@ -138,6 +138,9 @@ class GraspOutcome:
     #: A reactive execution's steps in words, in order ("palm contact", "left_finger
     #: contact: back 0.03 m, ...", ...; docs/decisions.md F19); empty for the planned approach.
     steps: tuple[str, ...] = ()
+    #: Where a reactive execution's guarded moves met something, in order
+    #: (:class:`pretouch.world.reactive.Touch`: link, point, how far short of the goal).
+    touches: tuple = ()
 
     @property
     def success(self) -> bool:
@@ -153,6 +156,10 @@ class Robot(Protocol):
     # Optional, so not declared (a runtime-checkable Protocol would require it): a
     # ``target_point`` attribute, the x-y [m] of the object to grasp (an operator's pick),
     # or None for the largest cluster; FrameworkParams.target_point overrides it (F22).
+    # And for FrameworkParams.move_base (F24): ``standpoints``, how many base poses at
+    # the table the robot can grasp from (the first is where it stands), and
+    # ``move_base(i)``, which drives there; every later call is in that pose's frame, the
+    # robot's base frame as before (a ROS node: a navigation goal around the table).
 
     def capture(self) -> DepthCapture:
         """One depth frame of the table, world frame."""
@@ -209,11 +216,18 @@ class SimulatedRobot:
         approach (the thesis's tip-mounted sensor, for ``FrameworkParams.probe_pose="tip"``,
         the default), or on the pad face, looking along the closing direction (for the
         "straddle" and "levelled" probe poses).
+    standpoints : {1, 2}
+        Base poses the robot can grasp from (:meth:`move_base`; docs/decisions.md F24): the
+        scene's, at the table's near edge, and with 2 also the far edge's, the robot
+        driven round to face the scene from the other side, as far behind that edge and
+        as far off the table's centre line (the scene turned 180 deg about the table's
+        vertical centre axis, in the robot's frame; the table maps onto itself).
     """
 
     def __init__(self, scene, target: int = 0, seed: int = 0, camera: KinectCamera | None = None,
                  sensor: str = "thesis", probe_length: float = 0.1, sensor_model=None,
-                 sensing_range: float | None = SENSING_RANGE, seashell_mount: str = "tip") -> None:
+                 sensing_range: float | None = SENSING_RANGE, seashell_mount: str = "tip",
+                 standpoints: int = 2) -> None:
         if not isinstance(scene, Scene):
             raise ValueError(f"scene must be a pretouch.world.Scene, got {type(scene).__name__}")
         if isinstance(target, bool) or not isinstance(target, numbers.Integral) \
@@ -225,7 +239,11 @@ class SimulatedRobot:
             raise ValueError(f"sensor must be 'thesis' or 'deployed', got {sensor!r}")
         if seashell_mount not in SEASHELL_MOUNTS:
             raise ValueError(f"seashell_mount must be one of {SEASHELL_MOUNTS}, got {seashell_mount!r}")
+        if isinstance(standpoints, bool) or not isinstance(standpoints, numbers.Integral) or standpoints not in (1, 2):
+            raise ValueError(f"standpoints must be 1 or 2, got {standpoints!r}")
         self.seashell_mount = seashell_mount
+        self.standpoints = int(standpoints)
+        self.standpoint = 0
         self.scene = scene
         self.target = int(target)
         self.seed = _checks.seed("seed", seed)
@@ -235,6 +253,7 @@ class SimulatedRobot:
         self.probe_length = _checks.positive_float("probe_length", probe_length)
         self.sensing_range = None if sensing_range is None else _checks.positive_float("sensing_range", sensing_range)
         self.world = scene.build_world()
+        self._poses = [np.asarray(self.world.object_pose(i), float) for i in range(self.world.object_count)]
         self.reach = {"shoulder": tuple(float(v) for v in scene.shoulder)}
         self._captures = 0
         self._probes = 0
@@ -248,7 +267,28 @@ class SimulatedRobot:
         if len(self.scene.objects) < 2:
             return None
         e = self.scene.objects[self.target]
-        return (float(e.x), float(e.y))
+        p = self._base_turn() @ np.array([e.x, e.y, 0.0, 1.0])
+        return (float(p[0]), float(p[1]))
+
+    def _base_turn(self) -> np.ndarray:
+        """The scene -> robot frame transform at the current standpoint (4, 4)."""
+        t = np.eye(4)
+        if self.standpoint == 1:  # 180 deg about the table's vertical centre axis
+            cx, cy = (float(v) for v in self.scene.table_center)
+            t[:2, :2] = -np.eye(2)
+            t[:2, 3] = (2.0 * cx, 2.0 * cy)
+        return t
+
+    def move_base(self, index: int) -> None:
+        """Drives to standpoint ``index`` (0: the scene's; 1: the table's far edge): the
+        objects stay where they are on the table, so in the robot's frame they turn."""
+        if isinstance(index, bool) or not isinstance(index, numbers.Integral) \
+                or not 0 <= int(index) < self.standpoints:
+            raise ValueError(f"index must be a standpoint, 0..{self.standpoints - 1}, got {index!r}")
+        self.standpoint = int(index)
+        t = self._base_turn()
+        for i, pose in enumerate(self._poses):
+            self.world.set_pose(i, t @ pose)
 
     def capture(self) -> DepthCapture:
         pose = self.scene.camera_pose()
@@ -289,4 +329,4 @@ class SimulatedRobot:
         rr = reactive_grasp(self.world, wrist, self.target, opening=opening, shoulder=self.reach["shoulder"],
                             params=reactive)
         return GraspOutcome(rr.outcome, rr.reason, (str(rr.result.part_left), str(rr.result.part_right)),
-                            tuple(rr.steps))
+                            tuple(rr.steps), tuple(rr.touches))

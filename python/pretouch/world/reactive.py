@@ -9,7 +9,8 @@ fingertip pressure arrays and the palm, and it reacts to what they feel
 
 - no contact: the hand reaches the grasp pose and closes;
 - a contact within ``goal_threshold`` of the grasp pose, on the palm, on both fingertips
-  at once, or on a fingertip against the table: it stops there and closes;
+  at once, or on a fingertip against the table: it stops there and closes (a palm
+  contact short of that gives up instead with ``close_on_palm`` off, F24);
 - a contact on one fingertip: it backs off ``back_step`` along the approach, steps
   ``side_step`` sideways toward that finger (the object was wider, or further that
   way, than the plan thought), and approaches the goal shifted by the same step,
@@ -32,7 +33,7 @@ import numpy as np
 
 from .gripper import GraspParams, GraspResult, Gripper, grasp, reachability
 
-__all__ = ["ReactiveParams", "ReactiveResult", "reactive_grasp"]
+__all__ = ["ReactiveParams", "ReactiveResult", "Touch", "reactive_grasp"]
 
 _GRASP = GraspParams()
 
@@ -51,12 +52,18 @@ class ReactiveParams:
         Side steps allowed (10).
     goal_threshold : float
         A contact this near the grasp pose along the approach counts as arrived [m] (0.01).
+    close_on_palm : bool
+        A palm contact farther than ``goal_threshold`` from the grasp pose closes the hand
+        there (True, the PR2 code's rule), or ends the approach like a fingertip contact
+        with no side step left, the hand backing away (False: a robot that can approach
+        from elsewhere, docs/decisions.md F24).
     """
 
     side_step: float = 0.015
     back_step: float = 0.03
     num_tries: int = 10
     goal_threshold: float = 0.01
+    close_on_palm: bool = True
 
     def validate(self) -> "ReactiveParams":
         for name in ("side_step", "back_step", "goal_threshold"):
@@ -66,6 +73,8 @@ class ReactiveParams:
         if isinstance(self.num_tries, bool) or not isinstance(self.num_tries, (int, np.integer)) \
                 or not 0 <= self.num_tries <= 100:
             raise ValueError(f"num_tries must be an integer in [0, 100], got {self.num_tries!r}")
+        if not isinstance(self.close_on_palm, (bool, np.bool_)):
+            raise ValueError(f"close_on_palm must be a bool, got {self.close_on_palm!r}")
         return self
 
 
@@ -74,12 +83,14 @@ class ReactiveResult:
     """:func:`reactive_grasp`'s answer: the close's ``result`` (a
     :class:`~pretouch.world.gripper.GraspResult`, or the refused approach's), the
     ``closed_at`` wrist (None when it never closed), the ``steps`` in words and the
-    ``contacts`` felt on the way, (link, object index) each (object -1: the table)."""
+    ``contacts`` felt on the way, (link, object index) each (object -1: the table), with
+    ``touches``, one :class:`Touch` per contact: where it was felt."""
 
     result: GraspResult
     closed_at: np.ndarray | None
     steps: list[str] = field(default_factory=list)
     contacts: list[tuple[str, int]] = field(default_factory=list)
+    touches: list["Touch"] = field(default_factory=list)
 
     @property
     def outcome(self) -> str:
@@ -88,6 +99,21 @@ class ReactiveResult:
     @property
     def reason(self) -> str:
         return "; ".join(self.steps + [str(self.result.reason)])
+
+
+@dataclass(frozen=True)
+class Touch:
+    """One contact of a guarded move, as the robot knows it: the touching ``link``, the
+    ``point`` [m] (world) at the centre of its face that leads along the approach, the
+    link's box at the first pose that overlapped (what a fingertip pressure array or the
+    palm's contact localises to a few millimetres), and ``short`` [m], how far before the
+    move's goal the hand stopped, along the approach. ``part`` is the simulator's truth
+    (the touched part's name, "" for the table), for reports; a real robot reports ""."""
+
+    link: str
+    point: tuple[float, float, float]
+    short: float
+    part: str = ""
 
 
 def _path(start: np.ndarray, end: np.ndarray, step: float) -> np.ndarray:
@@ -114,6 +140,7 @@ class _Move:
     contact_pose: np.ndarray | None = None
     link: str = ""
     object: int = -2
+    part: int = -1
 
 
 def reactive_grasp(world, wrist, target: int, gripper: Gripper | None = None, *, opening: float = _GRASP.opening,
@@ -178,8 +205,16 @@ def reactive_grasp(world, wrist, target: int, gripper: Gripper | None = None, *,
         hit = gripper.first_collision(world, poses, opening)
         if hit is None:
             return _Move(poses[-1])
-        i, link, obj, _ = hit
-        return _Move(poses[i - 1] if i > 0 else None, poses[i], str(link), int(obj))
+        i, link, obj, part = hit
+        return _Move(poses[i - 1] if i > 0 else None, poses[i], str(link), int(obj), int(part))
+
+    def touch(move: _Move) -> Touch:
+        pose = move.contact_pose
+        name, box, half = next(b for b in gripper.boxes(pose, opening) if b[0] == move.link)
+        point = np.asarray(box, float)[:3, 3] + float(half[0]) * a  # the leading face's centre
+        stop = move.stopped if move.stopped is not None else pose
+        part = str(world.part_name(move.object, move.part)) if move.object >= 0 and move.part >= 0 else ""
+        return Touch(move.link, tuple(float(v) for v in point), float(np.dot(goal[:3, 3] - stop[:3, 3], a)), part)
 
     def close(pose: np.ndarray, why: str) -> ReactiveResult:
         out.steps.append(why)
@@ -201,11 +236,14 @@ def reactive_grasp(world, wrist, target: int, gripper: Gripper | None = None, *,
         if move.contact_pose is None:
             return close(goal, "reached the grasp pose")
         out.contacts.append((move.link, move.object))
+        out.touches.append(touch(move))
         if move.stopped is None:
             return give_up(f"{move.link} touching at the start of a move")
         if float(np.dot(goal[:3, 3] - move.stopped[:3, 3], a)) <= params.goal_threshold:
             return close(move.stopped, f"{move.link} contact within {params.goal_threshold} m of the grasp pose")
         if move.link == "palm":
+            if not params.close_on_palm:
+                return give_up("palm contact; not closing short of the grasp pose")
             return close(move.stopped, "palm contact")
         if {"left_finger", "right_finger"} <= {c[0] for c in gripper.collisions(world, move.contact_pose, opening)}:
             return close(move.stopped, "both fingertips touching")
