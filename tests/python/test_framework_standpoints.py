@@ -78,7 +78,7 @@ def test_the_far_standpoint_sees_the_scene_turned_about_the_table_centre():
     robot, turned = SimulatedRobot(scene, target=1, seed=4), SimulatedRobot(_turned(scene), target=1, seed=4)
     assert robot.standpoints == 2 and robot.standpoint == 0
     before = [robot.world.object_pose(i) for i in range(2)]
-    robot.move_base(1)
+    np.testing.assert_array_equal(robot.move_base(1), np.diag([-1.0, -1.0, 1.0, 1.0]))  # the table centre: 0, 0
     assert robot.standpoint == 1
     for i in range(2):
         np.testing.assert_allclose(robot.world.object_pose(i), turned.world.object_pose(i), atol=1e-12)
@@ -86,7 +86,7 @@ def test_the_far_standpoint_sees_the_scene_turned_about_the_table_centre():
     assert robot.target_point == pytest.approx((0.1, 0.1))
     # The camera renders the moved world, not a cached one: the same frame as the turned scene's.
     np.testing.assert_array_equal(robot.capture().points, turned.capture().points)
-    robot.move_base(0)
+    np.testing.assert_array_equal(robot.move_base(0), np.diag([-1.0, -1.0, 1.0, 1.0]))
     for i in range(2):
         np.testing.assert_array_equal(robot.world.object_pose(i), before[i])
     for bad in (2, -1, 1.0, True, "1"):
@@ -121,6 +121,7 @@ class _Mobile(ScriptedRobot):
     def move_base(self, index):
         self.moves.append(index)
         self.standpoint = index
+        return np.diag([-1.0, -1.0, 1.0, 1.0])  # turned about the origin
 
     def execute(self, grasp, reactive=None):
         self.executed.append(self.standpoint)
@@ -149,6 +150,14 @@ def test_a_touch_on_the_robots_side_moves_the_base_and_the_loop_starts_again():
     move = next(e for e in trace.events if e["kind"] == "move_base")
     assert move["standpoint"] == 1 and move["touch"]["point"][:2] == [-0.2, 0.0]
     assert ch5.executions(trace) == 2 and ch5.base_moves(trace) == 1
+    # An operator's pick follows the robot: the second pass looks for it in the new frame.
+    picked = run_framework(_Mobile(SCENE, touch=(-0.2, 0.0)), _mobile_params(target_point=(0.05, 0.01)))
+    assert [e["pick"] for e in picked.events if e["kind"] == "segmentation"] == [[0.05, 0.01], [-0.05, -0.01]]
+    # A robot whose move_base does not say where it went ends the trial with a named error.
+    lost = _Mobile(SCENE, touch=(-0.2, 0.0))
+    lost.move_base = lambda index: None
+    trace = run_framework(lost, _mobile_params())
+    assert trace.termination == "error" and "move_base must return the (4, 4) transform" in trace.detail
     # A touch beyond the object is no reason to go round: the next grasp, as framework_plus.
     far = _Mobile(SCENE, touch=(0.3, 0.0))
     trace = run_framework(far, _mobile_params())
@@ -173,6 +182,7 @@ def test_move_base_is_checked_before_anything_runs():
     p = FrameworkParams.preset("thesis", "framework_mobile")
     plus = FrameworkParams.preset("thesis", "framework_plus")
     assert p.move_base and not plus.move_base
+    assert p.pad_cone == pytest.approx(16.699, abs=1e-3) and plus.pad_cone is None  # atan(0.3)
     for name in ("round_side_grasps", "max_attempts", "reactive", "probe_budget", "check_hand", "cloud"):
         assert getattr(p, name) == getattr(plus, name), name
 
@@ -183,9 +193,10 @@ def test_framework_mobile_on_one_standpoint_is_framework_plus():
     seed = 1010
     plus = run_framework(SimulatedRobot(ch5.trial_scene("glass_press", seed), seed=seed),
                          FrameworkParams.preset("thesis", "framework_plus"))
+    # Without a second standpoint and the pad cone it is framework_plus, event for event.
     one = run_framework(SimulatedRobot(ch5.trial_scene("glass_press", seed), seed=seed, standpoints=1),
-                        FrameworkParams.preset("thesis", "framework_mobile"))
-    assert [{k: v for k, v in e.items()} for e in one.events] == plus.events
+                        replace(FrameworkParams.preset("thesis", "framework_mobile"), pad_cone=None))
+    assert one.events == plus.events
     robot = SimulatedRobot(ch5.trial_scene("glass_press", seed), seed=seed)
     mobile = run_framework(robot, FrameworkParams.preset("thesis", "framework_mobile"))
     move = next(e for e in mobile.events if e["kind"] == "move_base")
@@ -194,3 +205,46 @@ def test_framework_mobile_on_one_standpoint_is_framework_plus():
     u = np.asarray(robot.reach["shoulder"][:2]) - move["centre"]
     assert float(np.dot(np.asarray(move["touch"]["point"][:2]) - move["centre"], u)) > 0
     assert mobile.termination in ("probe_budget", "stable_grasp", "no_reachable_probe")
+
+
+def test_the_pads_meet_a_round_footprint_off_its_widest_line_by_asin_e_over_r():
+    from pretouch.framework.round_footprint import RoundFootprint, pad_contact_angle
+    from pretouch.world.gripper import FINGERTIP_X
+    fp = RoundFootprint((0.1, 0.0), 0.04, 0.0, 1.0)
+    half = 0.5 * (0.185 - 0.138)  # the pads' half length along the approach (GripperParams)
+
+    def wrist(pads_x):  # a side grasp along +x, closing along y, the pads' centre at pads_x
+        return grasp_pose([pads_x, 0.0, 0.85], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    assert pad_contact_angle(fp, wrist(0.1)) == 0.0  # the widest line under the pads' centre
+    assert pad_contact_angle(fp, wrist(0.1 - half + 1e-6)) == 0.0  # still on the pads
+    for e in (0.005, 0.01, 0.03):
+        # The pads' front edge e short of the widest line, or their back edge e beyond it.
+        assert pad_contact_angle(fp, wrist(0.1 - half - e)) == pytest.approx(np.arcsin(e / 0.04))
+        assert pad_contact_angle(fp, wrist(0.1 + half + e)) == pytest.approx(np.arcsin(e / 0.04))
+    assert pad_contact_angle(fp, wrist(0.1 - half - 0.05)) == pytest.approx(np.pi / 2)  # short of the cylinder
+    overhead = grasp_pose([0.0, 0.0, 0.95], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0])
+    assert pad_contact_angle(fp, overhead) == 0.0  # not judged
+    w = wrist(0.1 - half - 0.01)
+    assert w[0, 3] == pytest.approx(0.1 - half - 0.01 - FINGERTIP_X)
+    with pytest.raises(ValueError, match="footprint"):
+        pad_contact_angle((0.1, 0.0, 0.04), w)
+    with pytest.raises(ValueError, match="wrist"):
+        pad_contact_angle(fp, np.eye(3))
+
+
+def test_the_fallback_order_puts_grasps_off_the_pad_cone_after_the_clear_ones_and_before_the_blocked():
+    from types import SimpleNamespace
+
+    from pretouch.framework import loop as loop_module
+    gs = [SimpleNamespace(wrist=i) for i in range(5)]
+    judge = SimpleNamespace(evaluate=lambda w: SimpleNamespace(left=SimpleNamespace(stability=1.0 - 0.1 * w),
+                                                               right=SimpleNamespace(stability=1.0)))
+    order = loop_module._fallback_order(gs, judge, FrameworkParams(), hand_ok=lambda g: g.wrist != 1,
+                                        pads_ok=lambda g: g.wrist not in (0, 3))
+    assert [g.wrist for g in order] == [2, 4, 0, 3, 1]
+    # Without the cone test the order is F12's: the clear ones, then the blocked.
+    assert [g.wrist for g in loop_module._fallback_order(gs, judge, FrameworkParams(),
+                                                         hand_ok=lambda g: g.wrist != 1)] == [0, 2, 3, 4, 1]
+    for bad in (0, -5, 91, True, "16.7"):
+        with pytest.raises(ValueError, match="pad_cone"):
+            replace(FrameworkParams(), pad_cone=bad).validate()

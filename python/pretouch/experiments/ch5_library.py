@@ -12,8 +12,9 @@ Two scenes per library kind that fits the gripper (:func:`fitting_kinds`):
   (``target_found``: the true object nearest the chosen cluster's centroid).
 
 Each scene runs the ``baseline`` (the original planner on the Kinect points), the
-``framework`` (Algorithm 1) and the ``framework_plus`` (beyond the thesis:
-docs/decisions.md F17-F19) conditions on the same seeds, through the shared runner
+``framework`` (Algorithm 1), the ``framework_plus`` (beyond the thesis:
+docs/decisions.md F17-F19) and the ``framework_mobile`` (``framework_plus`` that may
+drive to the table's far side, F24) conditions on the same seeds, through the shared runner
 (:func:`pretouch.experiments.runner.run_trials`: Dask, resumable CSV, seeded);
 :func:`summarize` gives success by object, scene and condition with Wilson 95 % intervals.
 ``pretouch reproduce ch5-library --trials N``.
@@ -28,14 +29,14 @@ from .. import _checks
 from ..framework import FrameworkParams, SimulatedRobot, derive_seed, run_framework
 from ..world import LIBRARY, library_object, random_scene
 from ..world.gripper import GripperParams
-from .ch5 import CAMERA_TARGET, cell_statistics, executions, held_parts, trial_scene
+from .ch5 import CAMERA_TARGET, base_moves, cell_statistics, executions, held_parts, trial_scene
 from .runner import run_trials, wilson_interval
 
 __all__ = ["SCENES", "LIBRARY_CONDITIONS", "fitting_kinds", "clutter_scene", "library_trial", "library_tasks",
            "run_library", "summarize", "report", "write_library"]
 
 SCENES = ("alone", "clutter")
-LIBRARY_CONDITIONS = ("baseline", "framework", "framework_plus")
+LIBRARY_CONDITIONS = ("baseline", "framework", "framework_plus", "framework_mobile")
 #: Objects per cluttered scene, the target included (drawn uniformly per trial).
 CLUTTER_OBJECTS = (2, 4)
 
@@ -65,8 +66,10 @@ def clutter_scene(kind: str, seed: int):
     return random_scene(derive_seed(seed, 4), n_objects=n, target=kind, camera_target=CAMERA_TARGET)
 
 
-def _true_object(scene, centroid_xy) -> int:
-    d = [np.hypot(e.x - centroid_xy[0], e.y - centroid_xy[1]) for e in scene.objects]
+def _true_object(robot, centroid_xy) -> int:
+    """The object whose origin is nearest ``centroid_xy``, in the robot's frame where it stands now."""
+    d = [np.hypot(*(np.asarray(robot.world.object_pose(i), float)[:2, 3] - centroid_xy))
+         for i in range(robot.world.object_count)]
     return int(np.argmin(d))
 
 
@@ -88,17 +91,19 @@ def library_trial(config: dict, seed: int) -> dict:
     if where == "clutter":
         params.target_point = (float(target.x), float(target.y))
     picked = {}
+    robot = SimulatedRobot(scene, target=0, seed=seed, sensor=preset)
 
-    def observer(stage, **a):  # which cluster the loop took, to check it is the target
-        if stage == "segmentation" and len(a["object_points"]):
-            picked["xy"] = np.asarray(a["object_points"], float)[:, :2].mean(axis=0)
+    def observer(stage, **a):  # which cluster the loop took (last: after a move, F24), to check it is the target
+        if stage == "segmentation":
+            picked["found"] = bool(len(a["object_points"])) and _true_object(
+                robot, np.asarray(a["object_points"], float)[:, :2].mean(axis=0)) == 0
 
-    trace = run_framework(SimulatedRobot(scene, target=0, seed=seed, sensor=preset), params, observer=observer)
-    found = "xy" in picked and _true_object(scene, picked["xy"]) == 0
+    trace = run_framework(robot, params, observer=observer)
+    found = picked.get("found", False)
     return {"objects": len(scene.objects), "x": round(target.x, 5), "y": round(target.y, 5),
             "yaw_deg": round(target.yaw_deg, 3), "target_found": bool(found), "termination": trace.termination,
             "outcome": trace.outcome, "success": trace.success, "probes": trace.probes, "rounds": trace.rounds,
-            "held": held_parts(trace), "executions": executions(trace),
+            "held": held_parts(trace), "executions": executions(trace), "base_moves": base_moves(trace),
             "detail": trace.detail[:200]}  # no wall times: the table is the same bytes on any cluster
 
 

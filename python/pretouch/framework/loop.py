@@ -34,7 +34,7 @@ from ..mapping.probe import insert_probe
 from ..perception import ShadowParams, TabletopParams, find_table_shadows, segment_tabletop
 from ..world import Gripper, ReactiveParams
 from .clearance import hand_clearance
-from .round_footprint import fit_round_footprint, round_side_grasps
+from .round_footprint import fit_round_footprint, pad_contact_angle, round_side_grasps
 from .observer import Observer, ObserverFailed, box_corners
 from .trace import Trace
 
@@ -62,6 +62,10 @@ CONDITIONS = ("baseline", "map_no_probe", "framework", "framework_reactive", "fr
 
 #: Grasps the ``framework_plus`` condition may try (docs/decisions.md F18).
 FRAMEWORK_PLUS_ATTEMPTS = 5
+#: ``framework_mobile``'s pad cone [deg] (F24): the friction cone of a planning coefficient
+#: of 0.3, below every material's of :mod:`pretouch.world.materials` (0.35-0.8): the loop
+#: does not know the object's, and a grasp it puts last would be a poor one on any of them.
+FRAMEWORK_MOBILE_PAD_CONE = float(np.degrees(np.arctan(0.3)))
 #: ``framework_plus``'s reactive execution (F19): the reactive approach's stops and closes,
 #: without its side steps (a fingertip's contact ends the execution; F18 tries the next grasp).
 FRAMEWORK_PLUS_REACTIVE = ReactiveParams(num_tries=0)
@@ -150,6 +154,11 @@ class FrameworkParams:
         (docs/decisions.md F24; beyond the thesis). While a standpoint is left, a palm
         contact short of the grasp pose does not close the hand
         (``ReactiveParams.close_on_palm`` off). Needs ``reactive``.
+    pad_cone : float or None
+        [deg] With a round footprint (F17), the fallback order puts the grasps whose flat
+        pads would meet the fitted cylinder more than this far off their closing line
+        (:func:`pretouch.framework.round_footprint.pad_contact_angle`) after the others
+        (docs/decisions.md F24). None: no such test.
     reach_pregrasp : bool
         A grasp counts as reachable only when its pregrasp pose is too (the execution
         starts there: :func:`pretouch.world.grasp` refuses it otherwise); off, the grasp
@@ -197,6 +206,7 @@ class FrameworkParams:
     reactive: ReactiveParams | None = None
     max_attempts: int = 1
     move_base: bool = False
+    pad_cone: float | None = None
     reach_pregrasp: bool = True
     plan_on_points_when_empty: bool = True
     object_margin: float = 0.02
@@ -244,6 +254,9 @@ class FrameworkParams:
             raise ValueError(f"move_base must be a bool, got {self.move_base!r}")
         if self.move_base and self.reactive is None:
             raise ValueError("move_base needs reactive (the guarded approach whose touches trigger the move)")
+        if self.pad_cone is not None and (isinstance(self.pad_cone, bool) or not isinstance(self.pad_cone, numbers.Real)
+                                          or not 0 < self.pad_cone <= 90):
+            raise ValueError(f"pad_cone must be None or in (0, 90] deg, got {self.pad_cone!r}")
         if not isinstance(self.reach_pregrasp, (bool, np.bool_)):
             raise ValueError(f"reach_pregrasp must be a bool, got {self.reach_pregrasp!r}")
         if not isinstance(self.plan_on_points_when_empty, (bool, np.bool_)):
@@ -280,8 +293,9 @@ class FrameworkParams:
         elif condition == "framework_reactive":  # Algorithm 1 on the PR2's reactive execution (F19)
             p = replace(p, reactive=ReactiveParams())
         elif condition in ("framework_plus", "framework_mobile"):  # beyond the thesis: F17, F18, F19 (and F24)
-            p = replace(p, round_side_grasps=True, max_attempts=FRAMEWORK_PLUS_ATTEMPTS, reactive=FRAMEWORK_PLUS_REACTIVE,
-                        move_base=condition == "framework_mobile")
+            p = replace(p, round_side_grasps=True, max_attempts=FRAMEWORK_PLUS_ATTEMPTS, reactive=FRAMEWORK_PLUS_REACTIVE)
+            if condition == "framework_mobile":
+                p = replace(p, move_base=True, pad_cone=FRAMEWORK_MOBILE_PAD_CONE)
         elif condition != "framework":
             raise ValueError(f"condition must be one of {CONDITIONS}, got {condition!r}")
         return p.validate()
@@ -409,16 +423,19 @@ def run_framework(robot, params: FrameworkParams | None = None, segmentation_see
     try:
         # F24: another standpoint, when a touch on the robot's side of the object asks
         # for one; each pass is the whole loop in that standpoint's frame.
-        standpoint = 0
+        standpoint, pick = 0, params.target_point
         while True:
-            move = _run(robot, params, segmentation_seed, trace, clock, can_move=standpoint + 1 < standpoints)
+            move = _run(robot, params, segmentation_seed, trace, clock, can_move=standpoint + 1 < standpoints,
+                        pick=pick)
             if not isinstance(move, _BaseMove):
                 break
             standpoint += 1
             trace.event("move_base", standpoint=standpoint, round=trace.rounds, attempt=move.attempt,
                         touch=_touch(move.touch), centre=[round(float(v), 5) for v in move.centre])
             with clock("move_base"):
-                robot.move_base(standpoint)
+                turn = _base_transform(robot.move_base(standpoint))
+            if pick is not None:  # the operator's pick, in the new base frame
+                pick = tuple(float(v) for v in (turn @ np.array([pick[0], pick[1], 0.0, 1.0]))[:2])
     except ObserverFailed as e:  # the caller's bug, not a trial outcome
         raise e.__cause__ from None
     except Exception as e:  # a worker must return a trace, never raise: the error is the outcome
@@ -433,6 +450,17 @@ def _standpoints(robot) -> int:
     if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < 1:
         raise ValueError(f"robot.standpoints must be an integer >= 1, got {n!r}")
     return int(n) if callable(getattr(robot, "move_base", None)) else 1
+
+
+def _base_transform(turn) -> np.ndarray:
+    """``robot.move_base``'s answer: the (4, 4) rigid transform from the previous base
+    frame to the new one (so that an operator's pick follows the robot), checked."""
+    try:
+        t = _checks.pose("robot.move_base's transform", turn)
+    except ValueError:
+        raise ValueError(f"robot.move_base must return the (4, 4) transform from the old base frame to the new one, "
+                         f"got {turn!r}") from None
+    return t
 
 
 @dataclass
@@ -485,9 +513,11 @@ def _robot_target_point(robot):
     return _pick("robot.target_point", getattr(robot, "target_point", None))
 
 
-def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Clock, can_move: bool = False):
+def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Clock, can_move: bool = False,
+         pick=None):
     """One pass of the loop at the robot's standpoint; a :class:`_BaseMove` when an
-    execution asked for the next one (``can_move``, F24), else None (the trace finished)."""
+    execution asked for the next one (``can_move``, F24), else None (the trace finished).
+    ``pick``: ``params.target_point`` in this standpoint's frame."""
     observe = clock.observe
     with clock("capture"):
         frame = robot.capture()
@@ -502,7 +532,8 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
     # parts (the press's base, handle and lid) come out as separate clusters.
     sizes = [len(o.indices) for o in seg.objects]
     i_obj = int(np.argmax(sizes))
-    pick = params.target_point if params.target_point is not None else _robot_target_point(robot)
+    if pick is None:
+        pick = _robot_target_point(robot)
     if pick is not None:  # the cluster nearest the operator's pick
         i_obj = int(np.argmin([np.linalg.norm(np.asarray(o.centroid, float)[:2] - np.asarray(pick, float))
                                for o in seg.objects]))
@@ -525,7 +556,7 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
     table = np.asarray(seg.table.coefficients, float)
     table_height = float(-table[3] / table[2])
     trace.event("segmentation", objects=len(seg.objects), merged=len(members), object_points=len(obj), shadow_points=len(shadow),
-                table=table.round(6).tolist())
+                table=table.round(6).tolist(), **({"pick": [round(float(v), 6) for v in pick]} if pick is not None else {}))
     observe("segmentation", points=frame.points, origin=frame.origin, object_points=obj, shadow_points=shadow,
             table=table)
 
@@ -574,6 +605,13 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
         if not c.clear:
             trace.event("hand_blocked", round=trace.rounds, occupied=c.occupied, cells=c.cells, grasp=_grasp(g))
         return c.clear
+
+    def pads_ok(g) -> bool:
+        """F24's pad cone: the grasp's flat pads meet the fitted footprint's cylinder within
+        ``pad_cone`` of their closing line (always true without a footprint or the option)."""
+        if params.pad_cone is None or round_fp is None:
+            return True
+        return pad_contact_angle(round_fp, g.wrist, gripper) <= np.radians(params.pad_cone)
 
     probes = 0
     blocked: list[np.ndarray] = []  # contact centroids whose probe could not start
@@ -625,7 +663,7 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                         f"the previous round's {len(last_reachable)}")
             with clock("stability"):
                 judge = grasping.ContactStability(points, probs, stab_params)
-            return _stuck(robot, last_reachable, judge, params, trace, clock, "no_reachable_grasp", execution, hand_ok)
+            return _stuck(robot, last_reachable, judge, params, trace, clock, "no_reachable_grasp", execution, hand_ok, pads_ok)
         if not reachable:
             return trace.finish("no_reachable_grasp", f"none of {len(grasps)} candidates is reachable")
         last_reachable = reachable
@@ -648,7 +686,7 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
             if s.stable:
                 if hand_ok(g):
                     return _execute(robot, g, trace, clock, "stable_grasp", execution,
-                                    _fallback_order(reachable, judge, params, hand_ok))
+                                    _fallback_order(reachable, judge, params, hand_ok, pads_ok))
                 continue  # a stable grasp whose hand would enter the object: the next candidate
             for c, other in ((s.left, s.right), (s.right, s.left)):
                 if not c.needs_probe or (probed and not params.probe_all_unstable):
@@ -661,7 +699,7 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                     continue
                 wrist, direction, opening, backoff, kind = pose
                 if probes >= params.probe_budget:
-                    return _stuck(robot, reachable, judge, params, trace, clock, "probe_budget", execution, hand_ok)
+                    return _stuck(robot, reachable, judge, params, trace, clock, "probe_budget", execution, hand_ok, pads_ok)
                 # The tip-mounted pipe is on the left finger whichever contact it probes (F20).
                 sensing_left = True if kind.startswith("tip") else bool(c.left)
                 with clock("probe"):
@@ -692,7 +730,7 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                 break
             trace.event("skip", round=trace.rounds, rank=rank, reason="no reachable probe")
         if not probed:
-            return _stuck(robot, reachable, judge, params, trace, clock, "no_reachable_probe", execution, hand_ok)
+            return _stuck(robot, reachable, judge, params, trace, clock, "no_reachable_probe", execution, hand_ok, pads_ok)
         trace.rounds += 1
 
 
@@ -805,12 +843,13 @@ def _reactive_steps(out, reactive) -> dict:
             "touches": [_touch(t) for t in getattr(out, "touches", ())]}
 
 
-def _fallback_order(reachable, judge, params: FrameworkParams, hand_ok=lambda g: True):
+def _fallback_order(reachable, judge, params: FrameworkParams, hand_ok=lambda g: True, pads_ok=lambda g: True):
     """The reachable grasps in the order the loop executes them when stuck: the planner's
     order, or (``stuck_grasp`` = "most_stable") by the less certain finger's certainty,
     min(s_l, s_r) on the current map, most certain first (the first of equals first);
-    with ``hand_ok`` (F12) those whose hand is clear before the others. A generator: a
-    hand is tested only when its grasp is asked for."""
+    with ``hand_ok`` (F12) those whose hand is clear before the others, and of those with
+    ``pads_ok`` (F24's ``pad_cone``) the ones whose pads meet the footprint within the
+    cone first. A generator: a hand is tested only when its grasp is asked for."""
     order = list(range(len(reachable)))
     if params.stuck_grasp == "most_stable":
         scores = []
@@ -818,24 +857,26 @@ def _fallback_order(reachable, judge, params: FrameworkParams, hand_ok=lambda g:
             s = judge.evaluate(g.wrist)
             scores.append(min(float(s.left.stability), float(s.right.stability)))
         order.sort(key=lambda i: -scores[i])  # stable: the first of equals stays first
-    blocked = []
+    off_cone, blocked = [], []
     for i in order:
-        if hand_ok(reachable[i]):
+        if not hand_ok(reachable[i]):
+            blocked.append(i)
+        elif pads_ok(reachable[i]):
             yield reachable[i]
         else:
-            blocked.append(i)
-    for i in blocked:
+            off_cone.append(i)
+    for i in off_cone + blocked:
         yield reachable[i]
 
 
-def _fallback(reachable, judge, params: FrameworkParams, hand_ok=lambda g: True):
+def _fallback(reachable, judge, params: FrameworkParams, hand_ok=lambda g: True, pads_ok=lambda g: True):
     """The grasp executed when stuck: the first of :func:`_fallback_order`."""
-    return next(_fallback_order(reachable, judge, params, hand_ok))
+    return next(_fallback_order(reachable, judge, params, hand_ok, pads_ok))
 
 
 def _stuck(robot, reachable, judge, params: FrameworkParams, trace: Trace, clock: _Clock, termination: str,
-           how: _Execution, hand_ok=lambda g: True):
+           how: _Execution, hand_ok=lambda g: True, pads_ok=lambda g: True):
     if params.execute_when_stuck:
-        order = _fallback_order(reachable, judge, params, hand_ok)
+        order = _fallback_order(reachable, judge, params, hand_ok, pads_ok)
         return _execute(robot, next(order), trace, clock, termination, how, order)
     trace.finish(termination, "")

@@ -158,8 +158,10 @@ class Robot(Protocol):
     # or None for the largest cluster; FrameworkParams.target_point overrides it (F22).
     # And for FrameworkParams.move_base (F24): ``standpoints``, how many base poses at
     # the table the robot can grasp from (the first is where it stands), and
-    # ``move_base(i)``, which drives there; every later call is in that pose's frame, the
-    # robot's base frame as before (a ROS node: a navigation goal around the table).
+    # ``move_base(i)``, which drives there and returns the (4, 4) transform from the old
+    # base frame to the new one (odometry's estimate will do: it only carries an
+    # operator's pick); every later call is in the new frame (a ROS node: a navigation
+    # goal around the table).
 
     def capture(self) -> DepthCapture:
         """One depth frame of the table, world frame."""
@@ -279,16 +281,19 @@ class SimulatedRobot:
             t[:2, 3] = (2.0 * cx, 2.0 * cy)
         return t
 
-    def move_base(self, index: int) -> None:
+    def move_base(self, index: int) -> np.ndarray:
         """Drives to standpoint ``index`` (0: the scene's; 1: the table's far edge): the
-        objects stay where they are on the table, so in the robot's frame they turn."""
+        objects stay where they are on the table, so in the robot's frame they turn.
+        Returns the (4, 4) transform from the previous base frame to the new one."""
         if isinstance(index, bool) or not isinstance(index, numbers.Integral) \
                 or not 0 <= int(index) < self.standpoints:
             raise ValueError(f"index must be a standpoint, 0..{self.standpoints - 1}, got {index!r}")
+        before = self._base_turn()
         self.standpoint = int(index)
         t = self._base_turn()
         for i, pose in enumerate(self._poses):
             self.world.set_pose(i, t @ pose)
+        return t @ np.linalg.inv(before)
 
     def capture(self) -> DepthCapture:
         pose = self.scene.camera_pose()

@@ -22,7 +22,7 @@ import numpy as np
 from .. import _checks
 from ..world import Gripper
 
-__all__ = ["RoundFootprint", "RoundSideGrasp", "fit_round_footprint", "round_side_grasps"]
+__all__ = ["RoundFootprint", "RoundSideGrasp", "fit_round_footprint", "pad_contact_angle", "round_side_grasps"]
 
 
 @dataclass(frozen=True)
@@ -217,3 +217,26 @@ def round_side_grasps(footprint: RoundFootprint, table_height: float, top: float
             out.append(RoundSideGrasp(wrist, pregrasp, float(planner.returned_opening), float(quality),
                                       float(probability)))
     return out
+
+
+def pad_contact_angle(footprint: RoundFootprint, wrist, gripper: Gripper | None = None) -> float:
+    """How far off its closing line [rad] a horizontal grasp's flat pads would meet the
+    fitted footprint's vertical cylinder (docs/decisions.md F24): 0 when the cylinder's
+    widest line across the closing direction falls within the pads' length along the
+    approach, else asin(e / r) for a pad edge e short of (or beyond) it, r the radius
+    (pi / 2 when the pads miss the cylinder). 0 for a grasp whose approach is not
+    horizontal (more than 30 deg from it), which this does not judge."""
+    if not isinstance(footprint, RoundFootprint):
+        raise ValueError(f"footprint must be a RoundFootprint, got {type(footprint).__name__}")
+    w = _checks.pose("wrist", wrist)
+    gp = (gripper or Gripper()).params
+    a = w[:3, 0] / np.linalg.norm(w[:3, 0])
+    if abs(a[2]) > 0.5:
+        return 0.0
+    a_xy = a[:2] / np.linalg.norm(a[:2])
+    mid = w[:2, 3] + gp.fingertip_x * a[:2]
+    d = float(np.dot(np.asarray(footprint.centre, float) - mid, a_xy))  # widest line ahead of the pads' centre
+    e = abs(d) - 0.5 * (gp.finger_x_max - gp.finger_x_min)
+    if e <= 0:
+        return 0.0
+    return float(np.arcsin(min(1.0, e / float(footprint.radius))))
