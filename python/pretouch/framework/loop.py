@@ -14,7 +14,9 @@ the loop is stuck, the most certain reachable grasp is executed (F11). Before a 
 executed, its hand's path is tested against the map's occupied cells and a blocked grasp
 is passed over (F12). A round whose map cloud gives the planner no grasp replans on the
 object's Kinect points (F14), and the map's cloud is planned as cells, the hand grown by
-half a cell (F15). A grasp is reachable when its pregrasp pose is too (F16). Every way a trial
+half a cell (F15). A grasp is reachable when its pregrasp pose is too (F16). With
+``move_base`` (F24) a touch on the robot's side of the object sends a robot that has
+another standpoint there, and the loop runs again from a new capture. Every way a trial
 can end is a named ``termination`` in the :class:`~pretouch.framework.trace.Trace`
 (:data:`TERMINATIONS`); no exception of the pipeline escapes :func:`run_framework`.
 """
@@ -293,7 +295,8 @@ class FrameworkParams:
         elif condition == "framework_reactive":  # Algorithm 1 on the PR2's reactive execution (F19)
             p = replace(p, reactive=ReactiveParams())
         elif condition in ("framework_plus", "framework_mobile"):  # beyond the thesis: F17, F18, F19 (and F24)
-            p = replace(p, round_side_grasps=True, max_attempts=FRAMEWORK_PLUS_ATTEMPTS, reactive=FRAMEWORK_PLUS_REACTIVE)
+            p = replace(p, round_side_grasps=True, max_attempts=FRAMEWORK_PLUS_ATTEMPTS,
+                        reactive=FRAMEWORK_PLUS_REACTIVE)
             if condition == "framework_mobile":
                 p = replace(p, move_base=True, pad_cone=FRAMEWORK_MOBILE_PAD_CONE)
         elif condition != "framework":
@@ -556,7 +559,8 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
     table = np.asarray(seg.table.coefficients, float)
     table_height = float(-table[3] / table[2])
     trace.event("segmentation", objects=len(seg.objects), merged=len(members), object_points=len(obj), shadow_points=len(shadow),
-                table=table.round(6).tolist(), **({"pick": [round(float(v), 6) for v in pick]} if pick is not None else {}))
+                table=table.round(6).tolist(),
+                **({"pick": [round(float(v), 6) for v in pick]} if pick is not None else {}))
     observe("segmentation", points=frame.points, origin=frame.origin, object_points=obj, shadow_points=shadow,
             table=table)
 
@@ -663,7 +667,8 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                         f"the previous round's {len(last_reachable)}")
             with clock("stability"):
                 judge = grasping.ContactStability(points, probs, stab_params)
-            return _stuck(robot, last_reachable, judge, params, trace, clock, "no_reachable_grasp", execution, hand_ok, pads_ok)
+            return _stuck(robot, last_reachable, judge, params, trace, clock, "no_reachable_grasp", execution,
+                          hand_ok, pads_ok)
         if not reachable:
             return trace.finish("no_reachable_grasp", f"none of {len(grasps)} candidates is reachable")
         last_reachable = reachable
@@ -699,7 +704,8 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                     continue
                 wrist, direction, opening, backoff, kind = pose
                 if probes >= params.probe_budget:
-                    return _stuck(robot, reachable, judge, params, trace, clock, "probe_budget", execution, hand_ok, pads_ok)
+                    return _stuck(robot, reachable, judge, params, trace, clock, "probe_budget", execution,
+                                  hand_ok, pads_ok)
                 # The tip-mounted pipe is on the left finger whichever contact it probes (F20).
                 sensing_left = True if kind.startswith("tip") else bool(c.left)
                 with clock("probe"):
@@ -730,7 +736,8 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                 break
             trace.event("skip", round=trace.rounds, rank=rank, reason="no reachable probe")
         if not probed:
-            return _stuck(robot, reachable, judge, params, trace, clock, "no_reachable_probe", execution, hand_ok, pads_ok)
+            return _stuck(robot, reachable, judge, params, trace, clock, "no_reachable_probe", execution,
+                          hand_ok, pads_ok)
         trace.rounds += 1
 
 

@@ -103,12 +103,12 @@ class ReactiveResult:
 
 @dataclass(frozen=True)
 class Touch:
-    """One contact of a guarded move, as the robot knows it: the touching ``link``, the
-    ``point`` [m] (world) at the centre of its face that leads along the approach, the
-    link's box at the first pose that overlapped (what a fingertip pressure array or the
-    palm's contact localises to a few millimetres), and ``short`` [m], how far before the
-    move's goal the hand stopped, along the approach. ``part`` is the simulator's truth
-    (the touched part's name, "" for the table), for reports; a real robot reports ""."""
+    """One contact of a guarded move, as the robot knows it: the touching ``link``;
+    ``point`` [m] (world), the centre of that link's leading face (along the approach) at
+    the first pose that overlapped, which a fingertip pressure array or a palm contact
+    localises to a few millimetres; and ``short`` [m], how far before the move's goal the
+    hand stopped, along the approach. ``part`` is the simulator's truth (the touched
+    part's name, "" for the table), for reports; a real robot reports ""."""
 
     link: str
     point: tuple[float, float, float]
