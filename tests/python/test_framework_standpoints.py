@@ -54,6 +54,11 @@ def test_a_palm_contact_short_of_the_goal_backs_away_without_closing():
     near = reactive_grasp(world, grasp_pose([-0.002, 0.0, 0.85], [1, 0, 0], [0, 1, 0]), 0,
                           params=ReactiveParams(close_on_palm=False))
     assert near.outcome == "success" and near.steps == ["palm contact within 0.01 m of the grasp pose"]
+    # With the goal threshold at 0 as well (framework_mobile before its last standpoint), no
+    # contact short of the grasp pose closes: this one backs away 5 mm short.
+    backs = reactive_grasp(world, grasp_pose([-0.002, 0.0, 0.85], [1, 0, 0], [0, 1, 0]), 0,
+                           params=ReactiveParams(close_on_palm=False, goal_threshold=0.0))
+    assert backs.outcome == "collision" and backs.closed_at is None and backs.touches[0].short == pytest.approx(0.005)
     with pytest.raises(ValueError, match="close_on_palm"):
         ReactiveParams(close_on_palm="no").validate()
 
@@ -143,8 +148,9 @@ def test_a_touch_on_the_robots_side_moves_the_base_and_the_loop_starts_again():
     trace = run_framework(robot, _mobile_params())
     assert trace.termination in ("probe_budget", "stable_grasp") and trace.outcome == "success", trace.detail
     assert robot.moves == [1] and robot.executed == [0, 1]
-    # Before the move a palm contact would not have closed the hand; after it, it does.
-    assert [r.close_on_palm for r in robot.reactive] == [False, True]
+    # Before the move no contact short of the grasp pose closes the hand; after it, the
+    # PR2 code's rules are back.
+    assert [(r.close_on_palm, r.goal_threshold) for r in robot.reactive] == [(False, 0.0), (True, 0.01)]
     kinds = [e["kind"] for e in trace.events]
     assert kinds.count("segmentation") == 2 and kinds.count("move_base") == 1
     move = next(e for e in trace.events if e["kind"] == "move_base")

@@ -153,9 +153,10 @@ class FrameworkParams:
         shoulder than the object's estimated centre, along the line between them), and the
         robot has another standpoint (its ``standpoints`` and ``move_base``), drive there
         and run the loop again from a new capture, with a new map and probe budget
-        (docs/decisions.md F24; beyond the thesis). While a standpoint is left, a palm
-        contact short of the grasp pose does not close the hand
-        (``ReactiveParams.close_on_palm`` off). Needs ``reactive``.
+        (docs/decisions.md F24; beyond the thesis). While a standpoint is left, no
+        contact before the grasp pose closes the hand (the reactive approach's
+        ``goal_threshold`` 0 and ``close_on_palm`` off): the hand backs away instead.
+        Needs ``reactive``.
     pad_cone : float or None
         [deg] With a round footprint (F17), the fallback order puts the grasps whose flat
         pads would meet the fitted cylinder more than this far off their closing line
@@ -572,13 +573,14 @@ def _run(robot, params: FrameworkParams, seg_seed: int, trace: Trace, clock: _Cl
                     centre=list(round_fp.centre) if round_fp else None,
                     radius=round_fp.radius if round_fp else None)
 
-    # F24: while another standpoint is left, a touch on the robot's side moves the base,
-    # and a palm contact short of the grasp does not close the hand.
+    # F24: while another standpoint is left, no contact before the grasp pose closes the
+    # hand (the goal threshold is 0, the palm's stop backs away too): the hand backs away,
+    # and a touch on the robot's side moves the base.
     execution = _Execution(params.reactive, params.max_attempts)
     if can_move:
         centre = (np.asarray(round_fp.centre, float)[:2] if round_fp is not None
                   else 0.5 * (obj[:, :2].min(axis=0) + obj[:, :2].max(axis=0)))
-        execution = _Execution(replace(params.reactive, close_on_palm=False), params.max_attempts,
+        execution = _Execution(replace(params.reactive, close_on_palm=False, goal_threshold=0.0), params.max_attempts,
                                _NearSide(centre, np.asarray(robot.reach["shoulder"], float)[:2]))
 
     occ_map = None
