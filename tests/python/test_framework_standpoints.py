@@ -254,3 +254,28 @@ def test_the_fallback_order_puts_grasps_off_the_pad_cone_after_the_clear_ones_an
     for bad in (0, -5, 91, True, "16.7"):
         with pytest.raises(ValueError, match="pad_cone"):
             replace(FrameworkParams(), pad_cone=bad).validate()
+
+
+def test_table51_target_reads_the_thesis_counts_against_ours():
+    """F24's reading of the target: Fisher's one-sided p that the thesis's rate is higher,
+    against the hypergeometric closed form."""
+    from math import comb
+    summary = [{"object": "glass_press", "condition": "framework_mobile", "successes": 195, "trials": 200},
+               {"object": "glass_press", "condition": "framework", "successes": 67, "trials": 200},
+               {"object": "juice_bottle", "condition": "framework_mobile", "successes": 200, "trials": 200},
+               {"object": "glass_press", "condition": "framework", "threshold": 0.9, "successes": 1, "trials": 20},
+               {"object": "coffee_press", "condition": "framework", "successes": 0, "trials": 10}]
+    rows = ch5.thesis_comparison(summary)
+    assert [(r["object"], r["condition"]) for r in rows] == [("glass_press", "framework_mobile"),
+                                                              ("glass_press", "framework"),
+                                                              ("juice_bottle", "framework_mobile")]
+    # 12/12 against 195/200: the chance that all 12 of the thesis's trials are among the
+    # 207 successes of the 212, given the margins.
+    assert rows[0]["p"] == pytest.approx(comb(207, 12) / comb(212, 12), rel=1e-9)
+    assert rows[0]["p"] == pytest.approx(0.745, abs=1e-3)
+    # 12/12 against 67/200: strong evidence that the thesis did better.
+    assert rows[1]["p"] == pytest.approx(comb(79, 12) / comb(212, 12), rel=1e-9) and rows[1]["p"] < 1e-5
+    # 9/10 against 200/200: none at all.
+    assert rows[2]["p"] == pytest.approx(1.0)
+    text = ch5.thesis_comparison_report(rows)
+    assert "| glass_press | framework_mobile | 195/200 | 12/12 | 0.745 |" in text

@@ -37,9 +37,10 @@ from ..world.objects import LIBRARY
 from ..world.scene import ObjectEntry
 from .runner import run_trials, wilson_interval
 
-__all__ = ["OBJECTS", "THESIS_TABLE51", "HANDLE_BINS", "trial_scene", "table51_trial", "held_parts", "executions", "base_moves",
-           "table51_tasks", "run_table51", "summarize", "report", "handle_direction", "handle_angle", "handle_breakdown",
-           "handle_report", "plot_table51", "plot_handle_breakdown", "write_table51", "write_threshold_sweep"]
+__all__ = ["OBJECTS", "THESIS_TABLE51", "HANDLE_BINS", "trial_scene", "table51_trial", "held_parts", "executions",
+           "base_moves", "table51_tasks", "run_table51", "summarize", "report", "handle_direction", "handle_angle",
+           "handle_breakdown", "handle_report", "thesis_comparison", "thesis_comparison_report", "plot_table51",
+           "plot_handle_breakdown", "write_table51", "write_threshold_sweep"]
 
 #: Table 5.1's objects: the thesis's name -> the library kind. The press is the one the
 #: thesis describes, seen by the Kinect only at its bottom (docs/decisions.md entry 31);
@@ -197,6 +198,37 @@ def report(summary: list[dict]) -> str:
                      f"{100 * s['rate']:.0f} % [{100 * s['wilson_low']:.0f}, {100 * s['wilson_high']:.0f}] | "
                      f"{s['mean_probes']:.2f} | {hist} | {s['within_5_probes']} | {terms} | {outcomes} | {held} "
                      f"| {execs} | {s.get('moved', 0)} | {thesis} |")
+    return "\n".join(lines) + "\n"
+
+
+def thesis_comparison(summary: list[dict]) -> list[dict]:
+    """Each object's cells (the s_t sweep's left out) against the thesis's count of Table
+    5.1: ``object``, ``condition``, ``successes``/``trials`` (ours), ``thesis_successes``/
+    ``thesis_trials``, and ``p``, the one-sided Fisher exact test's p-value that the
+    thesis's rate is higher than ours (docs/decisions.md F24: the target counts as met when
+    the thesis's few trials are no evidence of that)."""
+    from scipy.stats import fisher_exact
+
+    out = []
+    for s in summary:
+        if s["object"] not in THESIS_TABLE51 or "threshold" in s:
+            continue
+        _, n, ok = THESIS_TABLE51[s["object"]]
+        table = [[ok, n - ok], [int(s["successes"]), int(s["trials"]) - int(s["successes"])]]
+        out.append({"object": s["object"], "condition": s["condition"], "successes": int(s["successes"]),
+                    "trials": int(s["trials"]), "thesis_successes": ok, "thesis_trials": n,
+                    "p": float(fisher_exact(table, alternative="greater").pvalue)})
+    return out
+
+
+def thesis_comparison_report(rows: list[dict]) -> str:
+    """Markdown table of :func:`thesis_comparison`'s rows."""
+    lines = ["Against the thesis's counts: p of a one-sided Fisher exact test that the thesis's rate is higher "
+             "than ours (small: the thesis did better).", "",
+             "| object | condition | ours | thesis | p |", "|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['object']} | {r['condition']} | {r['successes']}/{r['trials']} | "
+                     f"{r['thesis_successes']}/{r['thesis_trials']} | {r['p']:.3g} |")
     return "\n".join(lines) + "\n"
 
 
@@ -418,7 +450,8 @@ def write_table51(output, trials: int = 10, scheduler: str | None = None, worker
     summary = summarize(rows)
     handle = handle_breakdown(rows)
     atomic_write_text(out / f"{stem}.json", json.dumps(summary, indent=2) + "\n")
-    text = report(summary) + ("\n" + handle_report(handle) if handle else "")
+    text = (report(summary) + "\n" + thesis_comparison_report(thesis_comparison(summary))
+            + ("\n" + handle_report(handle) if handle else ""))
     atomic_write_text(out / f"{stem}.md", text)
     plot_table51(rows, out / f"{stem}.png")
     plot_handle_breakdown(handle, out / f"{stem}_handle.png")
