@@ -234,8 +234,9 @@ def test_the_pads_meet_a_round_footprint_off_its_widest_line_by_asin_e_over_r():
     assert w[0, 3] == pytest.approx(0.1 - half - 0.01 - FINGERTIP_X)
     with pytest.raises(ValueError, match="footprint"):
         pad_contact_angle((0.1, 0.0, 0.04), w)
-    with pytest.raises(ValueError, match="wrist"):
-        pad_contact_angle(fp, np.eye(3))
+    for bad in (np.eye(3), np.zeros((4, 4)), np.full((4, 4), np.nan)):
+        with pytest.raises(ValueError, match="wrist"):
+            pad_contact_angle(fp, bad)
 
 
 def test_the_fallback_order_puts_grasps_off_the_pad_cone_after_the_clear_ones_and_before_the_blocked():

@@ -229,6 +229,8 @@ def pad_contact_angle(footprint: RoundFootprint, wrist, gripper: Gripper | None 
     if not isinstance(footprint, RoundFootprint):
         raise ValueError(f"footprint must be a RoundFootprint, got {type(footprint).__name__}")
     w = _checks.pose("wrist", wrist)
+    if not np.linalg.norm(w[:3, 0]) > 0:
+        raise ValueError("wrist must have a non-zero approach axis (its x column)")
     gp = (gripper or Gripper()).params
     a = w[:3, 0] / np.linalg.norm(w[:3, 0])
     if abs(a[2]) > 0.5:
