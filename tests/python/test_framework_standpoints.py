@@ -215,9 +215,10 @@ def test_framework_mobile_on_one_standpoint_is_framework_plus():
 
 def test_the_pads_meet_a_round_footprint_off_its_widest_line_by_asin_e_over_r():
     from pretouch.framework.round_footprint import RoundFootprint, pad_contact_angle
-    from pretouch.world.gripper import FINGERTIP_X
+    from pretouch.world.gripper import FINGERTIP_X, GripperParams
     fp = RoundFootprint((0.1, 0.0), 0.04, 0.0, 1.0)
-    half = 0.5 * (0.185 - 0.138)  # the pads' half length along the approach (GripperParams)
+    gp = GripperParams()
+    half = 0.5 * (gp.finger_x_max - gp.finger_x_min)  # the pads' half length along the approach (23.5 mm)
 
     def wrist(pads_x):  # a side grasp along +x, closing along y, the pads' centre at pads_x
         return grasp_pose([pads_x, 0.0, 0.85], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
@@ -237,6 +238,13 @@ def test_the_pads_meet_a_round_footprint_off_its_widest_line_by_asin_e_over_r():
     for bad in (np.eye(3), np.zeros((4, 4)), np.full((4, 4), np.nan)):
         with pytest.raises(ValueError, match="wrist"):
             pad_contact_angle(fp, bad)
+    for bad, name in ((RoundFootprint((0.1, 0.0), 0.0, 0.0, 1.0), "footprint.radius"),
+                      (RoundFootprint((0.1, 0.0), -0.04, 0.0, 1.0), "footprint.radius"),
+                      (RoundFootprint((np.nan, 0.0), 0.04, 0.0, 1.0), "footprint.centre")):
+        with pytest.raises(ValueError, match=name):
+            pad_contact_angle(bad, w)
+    with pytest.raises(ValueError, match="gripper"):
+        pad_contact_angle(fp, w, gripper="pr2")
 
 
 def test_the_fallback_order_puts_grasps_off_the_pad_cone_after_the_clear_ones_and_before_the_blocked():

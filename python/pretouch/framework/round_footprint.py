@@ -228,6 +228,10 @@ def pad_contact_angle(footprint: RoundFootprint, wrist, gripper: Gripper | None 
     horizontal (more than 30 deg from it), which this does not judge."""
     if not isinstance(footprint, RoundFootprint):
         raise ValueError(f"footprint must be a RoundFootprint, got {type(footprint).__name__}")
+    centre = _checks.point("footprint.centre", footprint.centre, n=2)
+    radius = _checks.positive_float("footprint.radius", footprint.radius)
+    if gripper is not None and not isinstance(gripper, Gripper):
+        raise ValueError(f"gripper must be None or a pretouch.world.Gripper, got {type(gripper).__name__}")
     w = _checks.pose("wrist", wrist)
     if not np.linalg.norm(w[:3, 0]) > 0:
         raise ValueError("wrist must have a non-zero approach axis (its x column)")
@@ -237,8 +241,8 @@ def pad_contact_angle(footprint: RoundFootprint, wrist, gripper: Gripper | None 
         return 0.0
     a_xy = a[:2] / np.linalg.norm(a[:2])
     mid = w[:2, 3] + gp.fingertip_x * a[:2]
-    d = float(np.dot(np.asarray(footprint.centre, float) - mid, a_xy))  # widest line ahead of the pads' centre
+    d = float(np.dot(centre - mid, a_xy))  # the widest line ahead of the pads' centre
     e = abs(d) - 0.5 * (gp.finger_x_max - gp.finger_x_min)
     if e <= 0:
         return 0.0
-    return float(np.arcsin(min(1.0, e / float(footprint.radius))))
+    return float(np.arcsin(min(1.0, e / radius)))
